@@ -39,8 +39,8 @@ from typing import Any
 import numpy as np
 
 from tbcrun.config import Config, ConfigError, param, replace, to_dict
-from tbcrun.runs import DONE, RunFolder, RunSpec, execute_run
-from tbcrun.study import make_executor
+from tbcrun.runs import RunFolder, RunSpec
+from tbcrun.study import Progress, run_specs
 from yade_scripts.bonded_material import MaterialConfig
 from yade_scripts.three_point_bend import BendConfig, toughness_bound_Pa_sqrt_m
 from yade_scripts.uniaxial_compression import CompressionConfig
@@ -183,43 +183,15 @@ class Runner:
 
     def run(self, specs: list[RunSpec]) -> list[dict[str, Any]]:
         """Metrics of every spec (in order); raises if a run failed."""
-        pending = []
-        for s in specs:
-            f = self.folder(s)
-            st = f.state()
-            if st == DONE:
-                self.reused += 1
-                continue
-            if st != "missing":
-                moved = f.archive()
-                if moved is not None:
-                    print(f"[{self.study}] {s.run_id}: earlier {st} attempt kept in {moved}",
-                          file=self.stream, flush=True)
-            pending.append(s)
-        uniq = {s.run_id: s for s in pending}
-        errors = {}
-        if uniq:
-            ex, close = make_executor(self.executor, self.workers)
-            try:
-                if ex is None:
-                    results = [execute_run(self.root, self.study, s, evaluate)
-                               for s in uniq.values()]
-                else:
-                    futs = [ex.submit(execute_run, str(self.root.resolve()), self.study, s,
-                                      evaluate) for s in uniq.values()]
-                    results = [f.result() for f in futs]
-            finally:
-                close()
-            for res in results:
-                self.computed += 1
-                tag = res["status"] if res["status"] == DONE else f"FAILED: {res.get('error')}"
-                print(f"[{self.study}] {res['run_id']}: {tag} ({res['wall_time_s']:.0f} s)",
-                      file=self.stream, flush=True)
-                if res["status"] != DONE:
-                    errors[res["run_id"]] = res.get("error", "")
-        if errors:
+        uniq = {s.run_id for s in specs}
+        batch = run_specs(self.study, evaluate, specs, self.root, executor=self.executor,
+                          workers=self.workers,
+                          progress=Progress(self.study, len(uniq), self.stream))
+        self.computed += batch.computed
+        self.reused += len(batch.reused)
+        if batch.errors:
             raise RuntimeError("virtual test(s) failed: " + "; ".join(
-                f"{k}: {v}" for k, v in errors.items()))
+                f"{k}: {v}" for k, v in batch.errors.items()))
         return [self.folder(s).metrics() for s in specs]
 
 

@@ -164,6 +164,85 @@ def make_executor(kind: str, workers: int, scheduler: str | None = None):
     raise ConfigError(f"executor {kind!r}: must be one of {', '.join(EXECUTORS)}")
 
 
+@dataclass
+class Batch:
+    """What :func:`run_specs` did, per run id: wall time (s), error text, reuse."""
+    walls: dict[str, float | None] = field(default_factory=dict)
+    errors: dict[str, str] = field(default_factory=dict)
+    reused: set[str] = field(default_factory=set)
+    computed: int = 0
+
+
+def run_specs(
+    study_name: str,
+    execute: Callable[..., dict[str, Any]],
+    specs: list[RunSpec],
+    results_root: str | Path,
+    *,
+    executor: str = "processes",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    force: bool = False,
+    progress: Progress | None = None,
+) -> Batch:
+    """Run every distinct spec whose run folder has not finished; reuse the rest.
+
+    An interrupted or failed earlier attempt is archived (``attempts/NNN-status/``)
+    before the new one starts; ``force`` archives finished runs too.  A worker that
+    dies is recorded as a failed run, never raised, so one bad run does not lose the
+    others of the batch.  The one implementation of reuse / archive / execute that
+    :func:`run_study` and the calibration harness share.
+    """
+    results_root = Path(results_root)
+    workers = workers or max(1, os.cpu_count() or 1)
+    unique = list({s.run_id: s for s in specs}.values())
+    progress = progress or Progress(study_name, len(unique))
+    batch = Batch()
+    pending = []
+    for spec in unique:
+        folder = RunFolder(results_root, study_name, spec)
+        state = folder.state()
+        if state == DONE and not force:
+            batch.reused.add(spec.run_id)
+            batch.walls[spec.run_id] = (folder.meta or {}).get("wall_time_s")
+            progress.update(spec.run_id, DONE, None, reused=True)
+            continue
+        if state != "missing":
+            moved = folder.archive()
+            if moved is not None:
+                print(f"[{study_name}] {spec.run_id}: earlier {state} attempt kept in {moved}",
+                      file=progress.stream, flush=True)
+        pending.append(spec)
+
+    def record(spec: RunSpec, res: dict[str, Any]) -> None:
+        batch.computed += 1
+        batch.walls[spec.run_id] = res["wall_time_s"]
+        if res["status"] != DONE:
+            batch.errors[spec.run_id] = res.get("error", "")
+        progress.update(spec.run_id, res["status"], res["wall_time_s"])
+
+    if not pending:
+        return batch
+    ex, close = make_executor(executor, min(workers, len(pending)), scheduler)
+    try:
+        if ex is None:
+            for spec in pending:
+                record(spec, execute_run(results_root, study_name, spec, execute))
+        else:
+            futs = {ex.submit(execute_run, str(results_root.resolve()), study_name, spec, execute):
+                    spec for spec in pending}
+            for fut in cf.as_completed(futs):
+                try:
+                    res = fut.result()
+                except Exception as exc:  # the worker died (killed, out of memory, ...)
+                    res = {"status": FAILED, "wall_time_s": None,
+                           "error": f"worker process failed: {type(exc).__name__}: {exc}"}
+                record(futs[fut], res)
+    finally:
+        close()
+    return batch
+
+
 def run_study(
     study: Study,
     cfg: Config,
@@ -179,69 +258,22 @@ def run_study(
 ) -> list[RunOutcome]:
     """Execute the design matrix of ``study`` for ``cfg`` and write its report page."""
     results_root, reports_root = Path(results_root), Path(reports_root)
-    workers = workers or max(1, os.cpu_count() or 1)
     specs = study.design(cfg)
     ids = [s.run_id for s in specs]
     if len(set(ids)) != len(ids):
         raise ValueError(f"study {study.name}: design matrix has duplicate runs {ids}")
-    progress = Progress(study.name, len(specs), stream)
-    folders = {s.run_id: RunFolder(results_root, study.name, s) for s in specs}
-    walls: dict[str, float | None] = {}
-    reused: set[str] = set()
-    pending = []
-    for spec in specs:
-        folder = folders[spec.run_id]
-        state = folder.state()
-        if state == DONE and not force:
-            reused.add(spec.run_id)
-            walls[spec.run_id] = (folder.meta or {}).get("wall_time_s")
-            progress.update(spec.run_id, DONE, None, reused=True)
-            continue
-        if state != "missing":
-            moved = folder.archive()
-            if moved is not None:
-                print(f"[{study.name}] {spec.run_id}: earlier {state} attempt kept in {moved}",
-                      file=progress.stream, flush=True)
-        pending.append(spec)
-
-    errors: dict[str, str] = {}
-    ex, close = (make_executor(executor, min(workers, len(pending)), scheduler) if pending
-                 else (None, lambda: None))
-    try:
-        if ex is None:
-            for spec in pending:
-                res = execute_run(results_root, study.name, spec, study.execute)
-                walls[spec.run_id] = res["wall_time_s"]
-                if res["status"] != DONE:
-                    errors[spec.run_id] = res.get("error", "")
-                progress.update(spec.run_id, res["status"], res["wall_time_s"])
-        else:
-            futs = {
-                ex.submit(execute_run, str(results_root.resolve()), study.name, spec, study.execute):
-                spec for spec in pending
-            }
-            for fut in cf.as_completed(futs):
-                spec = futs[fut]
-                try:
-                    res = fut.result()
-                except Exception as exc:  # the worker died (killed, out of memory, ...)
-                    res = {"status": FAILED, "wall_time_s": None,
-                           "error": f"worker process failed: {type(exc).__name__}: {exc}"}
-                walls[spec.run_id] = res["wall_time_s"]
-                if res["status"] != DONE:
-                    errors[spec.run_id] = res.get("error", "")
-                progress.update(spec.run_id, res["status"], res["wall_time_s"])
-    finally:
-        close()
-
+    batch = run_specs(study.name, study.execute, specs, results_root, executor=executor,
+                      workers=workers, scheduler=scheduler, force=force,
+                      progress=Progress(study.name, len(specs), stream))
     outcomes = []
     for spec in specs:
-        folder = folders[spec.run_id]
+        folder = RunFolder(results_root, study.name, spec)
         state = folder.state()
-        err = errors.get(spec.run_id) or ((folder.meta or {}).get("error") if state != DONE else None)
-        outcomes.append(RunOutcome(spec, folder, state, spec.run_id in reused,
-                                   walls.get(spec.run_id), folder.metrics() if state == DONE else {},
-                                   err))
+        err = batch.errors.get(spec.run_id) or (
+            (folder.meta or {}).get("error") if state != DONE else None)
+        outcomes.append(RunOutcome(spec, folder, state, spec.run_id in batch.reused,
+                                   batch.walls.get(spec.run_id),
+                                   folder.metrics() if state == DONE else {}, err))
     write_report(study, cfg, outcomes, reports_root, report_slug or study.name)
     return outcomes
 
