@@ -14,7 +14,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell nproc)
 
-.PHONY: setup demo test test-slow ch3 ch4 ch5 ch6 ch7 ch8 crosscheck analytic calibrate studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch4 ch5 ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -104,6 +104,9 @@ ch6: setup
 
 ch7: setup
 	$(STUDY_RUN) ch7 --workers $(WORKERS)
+
+ch7-fidelity: setup
+	$(STUDY_RUN) ch7-fidelity --workers $(WORKERS)
 
 ch8: setup
 	$(STUDY_RUN) ch8 --workers $(WORKERS)

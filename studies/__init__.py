@@ -12,5 +12,6 @@ REGISTRY = {
     "ch6": "studies.ch6_cutting",
     "ch6-fidelity": "studies.ch6_fidelity",
     "ch7": "studies.ch7_indentation",
+    "ch7-fidelity": "studies.ch7_fidelity",
     "ch8": "studies.ch8_fracture_map",
 }

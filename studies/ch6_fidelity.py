@@ -18,8 +18,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
@@ -70,40 +68,30 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
 
 
 def report(cfg: FidelityConfig, outcomes, page) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from studies._speed_accuracy import chart, relative_changes
 
     ref = outcomes[0].metrics
-    rows, pts = [], []
-    for o in outcomes:
+    changes = relative_changes(outcomes, {
+        "mean F_x": lambda m: m["mean_force_x_N_per_m"],
+        "peak F_x": lambda m: m["peak_force_x_N_per_m"]})
+    rows = []
+    for o, c in zip(outcomes, changes):
         m = o.metrics
-        err_mean = abs(m["mean_force_x_N_per_m"] / ref["mean_force_x_N_per_m"] - 1)
-        err_peak = abs(m["peak_force_x_N_per_m"] / ref["peak_force_x_N_per_m"] - 1)
         d_chunk = m["chips"]["chunk_mass_share"] - ref["chips"]["chunk_mass_share"]
-        rows.append([o.spec.name, m["n_particles"], m["engine_wall_s"], 100 * err_mean,
-                     100 * err_peak, m["chips"]["n_chips"], 100 * d_chunk, m["failure_mode"]])
-        pts.append((o.spec.name, m["engine_wall_s"], err_mean, err_peak))
+        rows.append([o.spec.name, m["n_particles"], m["engine_wall_s"],
+                     100 * c["change"]["mean F_x"], 100 * c["change"]["peak F_x"],
+                     m["chips"]["n_chips"], 100 * d_chunk, m["failure_mode"]])
     page.table(f"Against the reference run '{outcomes[0].spec.name}' (forces compared per unit "
                "width)", ["run", "particles", "wall (s)", "mean F_x error (%)",
                                            "peak F_x error (%)", "chips",
                                            "Δ chunk mass share (points)", "mode"], rows,
                csv_name="fidelity.csv")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for name, t, em, ep in pts[1:]:
-        ax.scatter(t, 100 * em, marker="o")
-        ax.scatter(t, 100 * ep, marker="x")
-        ax.annotate(name, (t, 100 * em), xytext=(4, 4), textcoords="offset points", fontsize=8)
-    ax.axvline(pts[0][1], color="k", lw=0.8, ls="--", label="reference wall time")
-    ax.set_xscale("log")
-    ax.set_xlabel("wall time (s)")
-    ax.set_ylabel("error against the reference (%)\n(o mean F_x, x peak F_x)")
-    ax.legend(fontsize=8)
-    page.figure(fig, "speed_accuracy", "Speed against accuracy of the cutting model's reductions.")
-    plt.close(fig)
-    page.metrics["fidelity"] = {n: {"wall_s": t, "mean_force_error": em, "peak_force_error": ep}
-                                for n, t, em, ep in pts}
+    chart(page, changes, "speed_accuracy", "Speed against accuracy of the cutting model's "
+          "reductions.")
+    page.metrics["fidelity"] = {c["name"]: {"wall_s": c["wall_s"],
+                                            "mean_force_error": c["change"]["mean F_x"],
+                                            "peak_force_error": c["change"]["peak F_x"]}
+                                for c in changes}
 
 
 def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:

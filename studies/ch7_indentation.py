@@ -9,6 +9,13 @@ coloured by type, the first-principal-stress map, the densified zone and the
 interface damage; the mode is identified by the rule of
 :func:`yade_scripts.indentation.damage_mode`.
 
+The full fidelity is the SPEC domain (1028 µm wide, 200 µm top coat on 800 µm of
+substrate) with 5 µm particles (about 10^4) and density scaling x10, chosen from
+``ch7-fidelity`` (``make ch7-fidelity``): 2.5 µm particles would take about 4 h a
+quasi-static run on one core here, and the source model's 10^5 particles about
+40 h.  ``ch7-fidelity`` measures what the 5 µm particles, the density scaling and
+a cut-down window change.
+
 The quick fidelity is a 300 x 150 µm model with 5 µm particles, density
 scaling x100 and indenters scaled to it: it runs the whole pipeline in a
 minute, it is not the SPEC result.
@@ -26,7 +33,7 @@ from yade_scripts.indentation import IndentationConfig
 
 @dataclass(frozen=True)
 class IndentationStudyConfig(Config):
-    scene: IndentationConfig = param(IndentationConfig(mass_scale=10.0))
+    scene: IndentationConfig = param(IndentationConfig(radius_m=5e-6, mass_scale=10.0))
     quasistatic_radii_m: tuple[float, ...] = param((200e-6, 50e-6), unit="m",
                                                    doc="indenter radii, quasi-static", gt=0.0)
     impacts: tuple[tuple[float, float], ...] = param(

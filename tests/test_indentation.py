@@ -92,3 +92,51 @@ def test_ch7_quick_single_run(tmp_path):
     assert [o.status for o in out] == ["done"]
     html = (tmp_path / "p" / "ch7" / "index.html").read_text()
     assert "maps_indent-R25um.png" in html and "force_depth.png" in html
+
+
+def test_ch7_fidelity_variants_are_the_stated_reductions():
+    from studies.ch7_fidelity import STUDY, IndentationFidelityConfig, variant
+
+    cfg = IndentationFidelityConfig()
+    ref = cfg.reference
+    assert variant(cfg, "r10").radius_m == pytest.approx(2 * ref.radius_m)
+    assert variant(cfg, "mass100").mass_scale == pytest.approx(10 * ref.mass_scale)
+    win = variant(cfg, "window-r2.5")
+    assert (win.width_m, win.substrate_thickness_m, win.radius_m) == \
+        (cfg.window_width_m, cfg.window_substrate_m, ref.radius_m / 2)
+    specs = STUDY.design(cfg)
+    assert specs[0].name == "reference" and len({s.run_id for s in specs}) == 6
+    with pytest.raises(ConfigError, match="unknown \\['finer'\\]"):
+        IndentationFidelityConfig(fidelities=("reference", "finer"))
+
+
+@pytest.mark.yade
+def test_ch7_fidelity_quick_counts_and_report(tmp_path):
+    """Particle counts follow the area / radius² scaling; the chart and table are written."""
+    import json
+
+    from studies.ch7_fidelity import STUDY
+    from tbcrun import run_study
+
+    cfg = STUDY.config(quick=True)
+    out = {o.spec.name: o for o in run_study(
+        STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
+        executor="inline", stream=io.StringIO())}
+    assert all(o.ok for o in out.values())
+    ref, r10, win = (out[k].metrics for k in ("reference", "r10", "window"))
+    # twice the radius: four times fewer discs (random packing of the same area fraction)
+    assert ref["n_particles"] / r10["n_particles"] == pytest.approx(4.0, rel=0.15)
+    sc = cfg.reference
+    area = lambda w, s: w * (sc.top_coat_thickness_m * sc.column_fraction + s)  # noqa: E731
+    expect = area(sc.width_m, sc.substrate_thickness_m) / area(cfg.window_width_m,
+                                                               cfg.window_substrate_m)
+    assert ref["n_particles"] / win["n_particles"] == pytest.approx(expect, rel=0.15)
+    for m in (ref, r10, win):
+        assert m["force_per_thickness_N_per_m"] == pytest.approx(
+            m["max_force_N"] / (2 * m["radius_m"]))
+        assert m["max_force_N"] > 0
+    page = tmp_path / "p" / "ch7-fidelity"
+    assert (page / "speed_accuracy.png").is_file() and (page / "particles_accuracy.png").is_file()
+    fid = json.loads((page / "metrics.json").read_text())["fidelity"]
+    assert fid["reference"]["force/thickness_change"] == 0.0
+    assert fid["r10"]["force/thickness_change"] > 0.0

@@ -1,0 +1,63 @@
+"""Speed against accuracy: each run of a fidelity study against its reference run.
+
+Shared by the fidelity studies (``ch6-fidelity``, ``ch7-fidelity``): the relative
+change of named scalar results against the first (most faithful) run, and the
+chart of wall time against that change from which a study's quick fidelity is
+chosen.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Mapping
+
+Quantity = Callable[[dict], float]
+
+
+def relative_changes(outcomes, quantities: Mapping[str, Quantity]) -> list[dict]:
+    """Per run: name, wall time (s), particle count and ``|q / q_ref - 1|`` per quantity.
+
+    The reference is ``outcomes[0]``.  A quantity whose reference value is 0 gives
+    NaN (a relative change is undefined there); the table then shows the values.
+    """
+    ref = outcomes[0].metrics
+    rows = []
+    for o in outcomes:
+        m = o.metrics
+        change = {}
+        for name, q in quantities.items():
+            r, v = q(ref), q(m)
+            change[name] = abs(v / r - 1.0) if r != 0 else math.nan
+        rows.append({"name": o.spec.name, "wall_s": m.get("engine_wall_s", o.wall_time_s),
+                     "particles": m.get("n_particles"), "change": change})
+    return rows
+
+
+def chart(page, rows: list[dict], slug: str, caption: str, x: str = "wall_s") -> None:
+    """Wall time (or particle count, ``x="particles"``) against the change in %, log x.
+
+    One marker per quantity, one point per run; the reference's x is the dashed line.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    markers = "oxs^vD+*"
+    names = list(rows[0]["change"])
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for k, q in enumerate(names):
+        pts = [(r[x], 100 * r["change"][q]) for r in rows[1:] if not math.isnan(r["change"][q])]
+        if pts:
+            ax.scatter(*zip(*pts), marker=markers[k % len(markers)], label=q)
+    for r in rows[1:]:
+        finite = [v for v in r["change"].values() if not math.isnan(v)]
+        if finite:
+            ax.annotate(r["name"], (r[x], 100 * finite[0]), xytext=(4, 4),
+                        textcoords="offset points", fontsize=8)
+    ax.axvline(rows[0][x], color="k", lw=0.8, ls="--", label=f"reference ({rows[0]['name']})")
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time of the run (s)" if x == "wall_s" else "particles")
+    ax.set_ylabel("change against the reference (%)")
+    ax.legend(fontsize=7)
+    page.figure(fig, slug, caption)
+    plt.close(fig)
