@@ -66,6 +66,19 @@ def test_quick_indentation_records_every_crack(tmp_path):
     assert out["max_force_N"] > 0
     assert 0 <= out["broken_interface_bonds"] <= out["interface_bonds"]
     assert out["mode"] in ("I", "II", "III")
+    # ParaView files: the deepest frame has a field per particle, the cracks one per crack
+    import meshio
+
+    deep = meshio.read(tmp_path / "particles_deepest.vtu")
+    assert len(deep.points) == out["n_particles"]
+    assert np.allclose(deep.points[:, [0, 2]], out["xz_deepest_m"])
+    assert np.allclose(deep.point_data["sigma_1_Pa"], out["sigma_1_Pa"])
+    assert len(meshio.read(tmp_path / "cracks.vtu").points) == len(out["cracks"])
+    ball = meshio.read(tmp_path / "indenter.vtu")
+    # the ball's lowest point is the deepest depth below the initial top surface
+    top = float(np.max(out["xz0_m"][:, 1] + out["radii_m"]))
+    assert top - (ball.points[0, 2] - ball.point_data["radius_m"][0]) == \
+        pytest.approx(out["max_depth_m"], rel=1e-9)
 
 
 @pytest.mark.yade

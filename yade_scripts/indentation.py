@@ -21,7 +21,8 @@ Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
 particle at the deepest point, local area fraction before and at the deepest
 point (densification), interface damage (broken interface bonds, delaminated
-length) and the damage mode (rule in :func:`damage_mode`).
+length), the damage mode (rule in :func:`damage_mode`) and ParaView files
+(:func:`write_paraview`).
 
 Open in a session: ``bin/yade yade_scripts/indentation.py`` (quick-sized scene).
 """
@@ -325,6 +326,9 @@ def _run(cfg: IndentationConfig, workdir: Path,
             deepest = depth
             snap = step
             xz_deep = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
+            z_ind_deep = O.bodies[ind].state.pos[2]
+            if cfg.mode == "impact":  # the stress maps are of the deepest point, not the rebound
+                s1, vm = _stresses(ids)
         if len(rec["t_s"]) % 20 == 0:
             bm.check_stable(ids, np.array([-1.0] * 3), np.array([1.0] * 3), 0.0,
                             dt_limit_s=scene["dt_limit_s"])
@@ -333,7 +337,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
         if cfg.mode == "impact" and depth < -0.5 * cfg.radius_m and len(rec["t_s"]) > 10 \
                 and max(rec["depth_m"]) > 0:
             break  # rebounded off the surface
-    s1, vm = _stresses(ids)
+    if cfg.mode == "quasistatic":  # the deepest point is the end of the stroke
+        s1, vm = _stresses(ids)
     if scene["material"].law == "jcfpm":
         cracks = read_cracks(workdir / "cracks_indentation.txt", scene["bond_pos0"],
                              scene["bond_class"])
@@ -369,10 +374,50 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "dt_s": O.dt, "steps": O.iter, "engine_wall_s": time.perf_counter() - t_wall,
         "bond_counts": bm.bond_counts(cheap=True), "material": scene["material"],
     })
+    write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
+                   (cfg.width_m / 2, z_ind_deep), R)
     out["mode"] = damage_mode(max_crack_depth, cfg.top_coat_thickness_m,
                               out["densified_area_m2"], out["cracked_area_m2"], delaminated,
                               2 * cfg.radius_m)
     return out
+
+
+def write_paraview(workdir: Path, xz0_m: np.ndarray, xz_deep_m: np.ndarray, radii_m: np.ndarray,
+                   label: np.ndarray, sigma_1_Pa: np.ndarray, von_mises_Pa: np.ndarray,
+                   cracks: np.ndarray, indenter_xz_m: tuple[float, float],
+                   indenter_radius_m: float) -> list[Path]:
+    """ParaView files (VTU point clouds in the x–z plane, y = 0), for Glyph by radius_m.
+
+    ``particles_initial.vtu`` and ``particles_deepest.vtu`` (label: 1 column,
+    2 substrate; σ₁, von Mises and displacement at the deepest point),
+    ``cracks.vtu`` (broken bonds where they were: type 1 tensile, 2 shear; class 0
+    coating, 1 interface, 2 substrate) and ``indenter.vtu`` (the ball at the deepest
+    point).
+    """
+    import meshio
+
+    def cloud(name: str, xz: np.ndarray, data: dict[str, np.ndarray]) -> Path:
+        pts = np.column_stack([xz[:, 0], np.zeros(len(xz)), xz[:, 1]]) if len(xz) else \
+            np.zeros((0, 3))
+        path = workdir / name
+        meshio.write(path, meshio.Mesh(pts, [("vertex", np.arange(len(pts))[:, None])],
+                                       point_data={k: np.asarray(v, float) for k, v in
+                                                   data.items()}))
+        return path
+
+    lab = np.asarray(label, float)
+    disp = np.column_stack([xz_deep_m[:, 0] - xz0_m[:, 0], np.zeros(len(xz0_m)),
+                            xz_deep_m[:, 1] - xz0_m[:, 1]])
+    cr = cracks if cracks.size else np.zeros((0, 4))
+    return [
+        cloud("particles_initial.vtu", xz0_m, {"radius_m": radii_m, "label": lab}),
+        cloud("particles_deepest.vtu", xz_deep_m, {"radius_m": radii_m, "label": lab,
+                                                    "sigma_1_Pa": sigma_1_Pa,
+                                                    "von_mises_Pa": von_mises_Pa,
+                                                    "displacement_m": disp}),
+        cloud("cracks.vtu", cr[:, :2], {"type": cr[:, 3], "bond_class": cr[:, 2]}),
+        cloud("indenter.vtu", np.array([indenter_xz_m]), {"radius_m": [indenter_radius_m]}),
+    ]
 
 
 if __name__ == "__main__":  # in a YADE session: the quick-sized scene, ready to O.run()
