@@ -1,0 +1,40 @@
+"""Where benchmark results go: a new JSON file per run, never overwriting an earlier one.
+
+``write_result("sph_throughput", data)`` writes
+``benchmarks/results/sph_throughput-<UTC time>.json`` with the data and the
+machine's state (host, core count, load averages before and after when given,
+versions and git commit from :mod:`tbcrun.provenance`).
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+from pathlib import Path
+from typing import Any
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def machine_state() -> dict[str, Any]:
+    return {"host": platform.node(), "cpu_count": os.cpu_count(),
+            "load_average": list(os.getloadavg())}
+
+
+def write_result(name: str, data: dict[str, Any], results_dir: Path = RESULTS) -> Path:
+    """Write ``data`` (plus provenance) to a new file; returns its path."""
+    from tbcrun.provenance import versions
+
+    results_dir.mkdir(parents=True, exist_ok=True)
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    path = results_dir / f"{name}-{stamp}.json"
+    k = 1
+    while path.exists():  # two runs in the same second
+        path = results_dir / f"{name}-{stamp}-{k}.json"
+        k += 1
+    payload = {"benchmark": name, "written_utc": stamp, "machine_after": machine_state(),
+               "versions": versions(), **data}
+    with open(path, "x") as fh:  # "x": fails rather than overwrite
+        json.dump(payload, fh, indent=2, sort_keys=True, default=str)
+    return path
