@@ -17,8 +17,20 @@ from typing import Any
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
+def cpu_model() -> str | None:
+    """The processor's model name from /proc/cpuinfo (None where unreadable)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return None
+
+
 def machine_state() -> dict[str, Any]:
-    return {"host": platform.node(), "cpu_count": os.cpu_count(),
+    return {"host": platform.node(), "cpu_count": os.cpu_count(), "cpu_model": cpu_model(),
             "load_average": list(os.getloadavg())}
 
 

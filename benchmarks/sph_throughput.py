@@ -1,27 +1,47 @@
 """Benchmark: 3D solid SPH with JH-2 (SPEC zirconia) at ~50 neighbours per particle.
 
-Measures particle-steps per second with 1 and 2 OpenMP threads and the memory per particle,
-and writes the figures to results/benchmarks/sph_throughput.json (or --out).
+Measures particle-steps per second (wall clock and per CPU-second) with 1 and 2 OpenMP threads,
+the median of --reps repetitions, and the memory per particle. Every run writes a new file
+benchmarks/results/sph_throughput-<UTC timestamp>.json (never overwriting an earlier one) with the
+host, CPU count, load average before and after, git commit, versions and every repetition.
 
-    .venv/bin/python benchmarks/sph_throughput.py [--n 30] [--steps 20] [--out FILE]
+    .venv/bin/python benchmarks/sph_throughput.py [--n 30] [--steps 20] [--reps 3] [--threads 1 2]
+                                                   [--out FILE] [--core PATH/_core.so]
+
+--core loads another build of sph_ext._core (e.g. a saved copy of an earlier build) so that two
+builds can be compared under the same machine load.
 """
 from __future__ import annotations
 
 import argparse
+import datetime as _dt
+import importlib.util
 import json
 import os
 import platform
 import resource
+import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
 
-import sph_ext as sx
-from sph_ext import _core
-from sph_ext import materials as M
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+from _results import cpu_model, write_result  # noqa: E402
 
 
-def build(n_side: int, h_over_dx: float, seed: int = 0):
+def _preload_core(path: str) -> None:
+    """Make `import sph_ext` use the extension module at `path` instead of the installed one."""
+    spec = importlib.util.spec_from_file_location("sph_ext._core", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sys.modules["sph_ext._core"] = mod
+
+
+def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0):
     dx = 2e-6
     sim = sx.Simulation(3, kernel="wendland", av_alpha=1.0, av_beta=2.0)
     m = sim.add_material(M.zirconia())
@@ -35,17 +55,18 @@ def build(n_side: int, h_over_dx: float, seed: int = 0):
     return sim
 
 
-def _neighbours_in_support(s) -> float:
+def _neighbours_in_support(sx, s) -> float:
     off, _ = sx.neighbor_lists(np.array(s.x), 2.0 * float(np.mean(s.h)))
     return float(off[-1]) / s.n
 
 
-def measure(n_side: int, steps: int, threads: int, h_over_dx: float) -> dict:
-    _core.set_num_threads(threads)
+def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float) -> dict:
+    core.set_num_threads(threads)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    sim = build(n_side, h_over_dx)
+    sim = build(sx, M, n_side, h_over_dx)
     s = sim.solver
     s.run_steps(2)  # warm-up (allocations)
+    t_before = dict(s.timers)
     t0, c0 = time.perf_counter(), time.process_time()
     s.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -55,40 +76,90 @@ def measure(n_side: int, steps: int, threads: int, h_over_dx: float) -> dict:
         "particle_steps_per_s": s.n * steps / wall,
         "cpu_s": cpu,
         "particle_steps_per_cpu_s": s.n * steps / cpu,  # robust to other jobs on a shared machine
-        "listed_pairs_per_particle": s.n_pairs / s.n,   # Verlet list incl. skin
-        "neighbours_per_particle": _neighbours_in_support(s),
+        "listed_pairs_per_particle": s.n_pairs / s.n,   # Verlet list incl. skin (full or half list: see the solver)
+        "neighbours_per_particle": _neighbours_in_support(sx, s),
+        "neighbour_rebuilds": s.rebuilds,
         "max_damage": float(np.max(s.damage)), "max_eps_p": float(np.max(s.eps_p)),
+        "checksum_rho_mean": float(np.mean(s.rho)), "checksum_v_rms": float(np.sqrt(np.mean(np.square(s.v)))),
         "peak_rss_growth_bytes_per_particle": (rss1 - rss0) * 1024.0 / s.n,
         "solver_bytes_per_particle": s.memory_bytes() / s.n,
-        "phase_seconds": dict(s.timers),
+        "phase_seconds_timed_steps": {k: v - t_before.get(k, 0.0) for k, v in s.timers.items()},
     }
+
+
+def _git(*args) -> str | None:
+    try:
+        return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=30, help="particles per side (n^3 particles)")
     ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--reps", type=int, default=3, help="repetitions per thread count (the median is reported)")
     ap.add_argument("--h-over-dx", type=float, default=1.2)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--out", default=os.path.join("results", "benchmarks", "sph_throughput.json"))
+    ap.add_argument("--out", default=None, help="output file (default: a new benchmarks/results/sph_throughput-<UTC>.json)")
+    ap.add_argument("--core", default=None, help="path of another sph_ext._core build to measure")
+    ap.add_argument("--label", default="", help="free text stored in the results (e.g. 'baseline')")
     a = ap.parse_args()
-    res = {"case": "3D JH-2 zirconia block, Wendland C2, h/dx %.2f, AV, KDK integrator" % a.h_over_dx,
-           "host": platform.node(), "cpu_count": os.cpu_count(), "load_average_before": os.getloadavg(), "runs": []}
+    if a.core:
+        _preload_core(os.path.abspath(a.core))
+    import sph_ext as sx
+    from sph_ext import _core
+    from sph_ext import materials as M
+
+    if a.out and os.path.exists(a.out):
+        raise SystemExit(f"{a.out} exists; results files are never overwritten")
+    res = {"case": "3D JH-2 zirconia block, Wendland C2, h/dx %.2f, AV, KDK integrator, %d^3 particles"
+                   % (a.h_over_dx, a.n),
+           "label": a.label,
+           "utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
+           "host": platform.node(), "cpu_count": os.cpu_count(), "cpu_model": cpu_model(),
+           "load_average_before": os.getloadavg(),
+           "git_commit": _git("rev-parse", "HEAD"), "git_dirty": bool(_git("status", "--porcelain", "sph_ext")),
+           "core_module": os.path.abspath(_core.__file__),
+           "runtime": {"python": platform.python_version(), "numpy": np.__version__,
+                        "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY")},
+           "target_particle_steps_per_s": 1.5e6,
+           "runs": []}
     for th in a.threads:
-        r = measure(a.n, a.steps, th, a.h_over_dx)
-        res["runs"].append(r)
-        print(f"threads={th}: {r['particle_steps_per_s']:.3e} particle-steps/s (wall), "
-              f"{r['particle_steps_per_cpu_s']:.3e} per CPU-second, {r['neighbours_per_particle']:.1f} neighbours, "
-              f"{r['solver_bytes_per_particle']:.0f} B/particle (solver arrays), "
-              f"{r['peak_rss_growth_bytes_per_particle']:.0f} B/particle (RSS growth)")
+        for rep in range(a.reps):
+            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx)
+            r["rep"] = rep
+            r["load_average"] = os.getloadavg()
+            res["runs"].append(r)
+            print(f"threads={th} rep={rep}: {r['particle_steps_per_s']:.3e} particle-steps/s (wall), "
+                  f"{r['particle_steps_per_cpu_s']:.3e} per CPU-second, {r['neighbours_per_particle']:.1f} neighbours, "
+                  f"{r['solver_bytes_per_particle']:.0f} B/particle (solver arrays), load {r['load_average'][0]:.2f}",
+                  flush=True)
     res["load_average_after"] = os.getloadavg()
-    res["target_particle_steps_per_s"] = 1.5e6
-    if len(res["runs"]) >= 2:
-        res["speedup_vs_1_thread"] = [r["particle_steps_per_s"] / res["runs"][0]["particle_steps_per_s"] for r in res["runs"]]
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    with open(a.out, "w") as f:
-        json.dump(res, f, indent=2)
-    print("wrote", a.out)
+    summary = {}
+    for th in a.threads:
+        rr = [r for r in res["runs"] if r["threads"] == th]
+        summary[str(th)] = {
+            "median_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in rr),
+            "median_particle_steps_per_cpu_s": statistics.median(r["particle_steps_per_cpu_s"] for r in rr),
+            "solver_bytes_per_particle": rr[0]["solver_bytes_per_particle"],
+            "reps": len(rr),
+        }
+    base = summary[str(a.threads[0])]["median_particle_steps_per_s"]
+    for th in a.threads:
+        summary[str(th)]["speedup_vs_%d_thread" % a.threads[0]] = summary[str(th)]["median_particle_steps_per_s"] / base
+    res["summary"] = summary
+    if a.out:
+        os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+        with open(a.out, "x") as f:   # "x": never overwrite
+            json.dump(res, f, indent=2)
+        out = a.out
+    else:   # benchmarks/results/sph_throughput-<UTC>.json through the shared writer (adds versions, git)
+        out = str(write_result("sph_throughput", res))
+    for th, sm in summary.items():
+        print(f"median threads={th}: {sm['median_particle_steps_per_s']:.3e} /s wall, "
+              f"{sm['median_particle_steps_per_cpu_s']:.3e} /CPU-s, {sm['solver_bytes_per_particle']:.0f} B/particle")
+    print("wrote", out)
 
 
 if __name__ == "__main__":

@@ -30,8 +30,13 @@ target_link_libraries(_core PRIVATE OpenMP::OpenMP_CXX)
 
 # Portable optimisation: x86-64-v2 (SSE4.2/POPCNT) runs on every CI machine; never -march=native.
 set(SPH_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "architecture flags for the SPH core")
+# -fno-math-errno -fno-trapping-math change no floating-point value (no reassociation, no FMA
+# contraction in ISO C++ mode): they let the compiler vectorise the kernel loop of the pair pass
+# (std::sqrt without the errno branch, selects instead of branches).  AVX2 (x86-64-v3) was measured
+# to give no gain over x86-64-v2 for the pair pass, so the portable level stays.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(_core PRIVATE $<$<CONFIG:Release>:-O3> ${SPH_ARCH_FLAGS} -Wall -Wextra -Wno-unused-parameter)
+  target_compile_options(_core PRIVATE $<$<CONFIG:Release>:-O3> ${SPH_ARCH_FLAGS} -fno-math-errno -fno-trapping-math
+                         -Wall -Wextra -Wno-unused-parameter)
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION sph_ext)

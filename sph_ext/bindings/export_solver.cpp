@@ -165,7 +165,8 @@ template <int D> void export_dim(py::module_& m) {
         }, "Per-body energies [J]: kinetic, internal, time integrals of contact/gravity/constraint work, "
            "artificial-viscosity dissipation, plastic work.")
         .def("neighbor_csr", [](const S& s) {
-            const auto& o = s.nbr_offsets(); const auto& j = s.nbr_indices();
+            std::vector<std::int64_t> o; std::vector<std::int32_t> j;
+            s.full_neighbor_csr(o, j);
             py::array_t<std::int64_t> oo(static_cast<py::ssize_t>(o.size())); std::copy(o.begin(), o.end(), oo.mutable_data());
             py::array_t<std::int32_t> jj(static_cast<py::ssize_t>(j.size())); std::copy(j.begin(), j.end(), jj.mutable_data());
             return py::make_tuple(oo, jj);

@@ -9,7 +9,8 @@
 //      D = 2, 3: f = (1 - q/2)^4 (2 q + 1), sigma_2 = 7/(4 pi), sigma_3 = 21/(16 pi)
 //      D = 1:    f = (1 - q/2)^3 (1.5 q + 1), sigma_1 = 5/8.
 //
-// Each kernel is a small evaluator with value, radial derivative and gradient.
+// Each kernel is a small evaluator with value, radial derivative and gradient; f_dfq gives f(q) and
+// f'(q)/q for the pair loops (grad_i W = sigma_D / h^(D+2) f'(q)/q x_ij: no division by r).
 #pragma once
 #include <cmath>
 #include "linalg.hpp"
@@ -18,10 +19,9 @@ namespace sph {
 
 constexpr double kPi = 3.14159265358979323846;
 
-template <int P> inline double ipow(double x) {
-    double r = 1.0;
-    for (int k = 0; k < P; ++k) r *= x;
-    return r;
+template <int P> inline double ipow(double x) {   // x^P by repeated multiplication (no loop: vectorisable)
+    if constexpr (P <= 0) return 1.0;
+    else return ipow<P - 1>(x) * x;
 }
 
 enum class KernelKind : int { CubicSpline = 0, WendlandC2 = 1 };
@@ -43,6 +43,13 @@ template <int D> struct CubicSpline {
     }
     static double w(double r, double h) { return sigma() / ipow<D>(h) * f(r / h); }
     static double dwdr(double r, double h) { return sigma() / ipow<D + 1>(h) * df(r / h); }
+    // f and f'(q)/q together for q < 2 (the caller has checked the support); f'(q)/q -> -3 at q = 0.
+    static void f_dfq(double q, double& fv, double& dfq) {   // both branches, then a select (vectorisable)
+        const double t = 2.0 - q, qq = q < 1.0 ? 1.0 : q;
+        const bool inner = q < 1.0;
+        fv = inner ? 1.0 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
+        dfq = inner ? -3.0 + 2.25 * q : -0.75 * t * t / qq;
+    }
 };
 
 template <int D> struct WendlandC2 {
@@ -64,6 +71,12 @@ template <int D> struct WendlandC2 {
     }
     static double w(double r, double h) { return sigma() / ipow<D>(h) * f(r / h); }
     static double dwdr(double r, double h) { return sigma() / ipow<D + 1>(h) * df(r / h); }
+    // f and f'(q)/q together for q < 2 (the caller has checked the support); no division.
+    static void f_dfq(double q, double& fv, double& dfq) {
+        const double t = 1.0 - 0.5 * q;
+        if constexpr (D == 1) { fv = t * t * t * (1.5 * q + 1.0); dfq = -3.0 * t * t; }
+        else { const double t3 = t * t * t; fv = t3 * t * (2.0 * q + 1.0); dfq = -5.0 * t3; }
+    }
 };
 
 // Runtime-selected kernel (one switch per call; the solver hoists it out of loops).

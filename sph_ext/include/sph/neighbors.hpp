@@ -9,6 +9,9 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include "linalg.hpp"
 
 namespace sph {
@@ -71,6 +74,9 @@ template <int D> class CellList {
         sorted_.resize(n);
         std::vector<std::size_t> fill(cell_start_.begin(), cell_start_.end() - 1);
         for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::int64_t>(i);
+        xc_.resize(n * D);   // positions in cell order (contiguous candidate loads)
+        for (std::size_t k = 0; k < n; ++k)
+            for (int d = 0; d < D; ++d) xc_[k * D + d] = x[static_cast<std::size_t>(sorted_[k]) * D + d];
     }
 
     // Separation x_i - x_j with the minimum-image convention in periodic axes.
@@ -117,6 +123,50 @@ template <int D> class CellList {
         }
     }
 
+  private:
+    // Append to buf[cnt...] every j > i within the cutoff with keep(i, j, r2) and return the new
+    // count. The members of a cell are sorted by index, so those <= i are skipped by a binary search;
+    // the candidate loop has no branch (each candidate is written, the count advances when kept).
+    template <class Keep>
+    std::size_t collect_above(std::size_t i, Keep& keep, std::vector<std::int32_t>& buf, std::size_t cnt) const {
+        const double* xi = x_ + i * D;
+        const auto cc = cell_coords(xi);
+        long lo[D], hi[D];
+        for (int d = 0; d < D; ++d) {
+            if (nc_[d] <= 3) { lo[d] = 0; hi[d] = nc_[d] - 1; }
+            else if (box_.periodic[d]) { lo[d] = cc[d] - 1; hi[d] = cc[d] + 1; }
+            else { lo[d] = std::max(0L, cc[d] - 1); hi[d] = std::min(nc_[d] - 1, cc[d] + 1); }
+        }
+        const double rc2 = rc_ * rc_;
+        long k[D];
+        for (int d = 0; d < D; ++d) k[d] = lo[d];
+        const std::int64_t ii = static_cast<std::int64_t>(i);
+        while (true) {
+            std::size_t c = 0;
+            for (int d = D - 1; d >= 0; --d) {
+                long kk = k[d];
+                if (kk < 0) kk += nc_[d]; else if (kk >= nc_[d]) kk -= nc_[d];
+                c = c * static_cast<std::size_t>(nc_[d]) + static_cast<std::size_t>(kk);
+            }
+            const std::size_t s1 = cell_start_[c + 1];
+            const std::size_t s0 = static_cast<std::size_t>(
+                std::upper_bound(sorted_.begin() + cell_start_[c], sorted_.begin() + s1, ii) - sorted_.begin());
+            if (buf.size() < cnt + (s1 - s0)) buf.resize(2 * (cnt + (s1 - s0)) + 64);
+            std::int32_t* out = buf.data();
+            for (std::size_t s = s0; s < s1; ++s) {
+                const std::size_t j = static_cast<std::size_t>(sorted_[s]);
+                const double r2 = norm2(separation(xi, &xc_[s * D]));
+                out[cnt] = static_cast<std::int32_t>(j);
+                cnt += static_cast<std::size_t>((r2 < rc2) & keep(i, j, r2));
+            }
+            int d = 0;
+            while (d < D) { if (++k[d] <= hi[d]) break; k[d] = lo[d]; ++d; }
+            if (d == D) break;
+        }
+        return cnt;
+    }
+
+  public:
     // Full CSR neighbour lists (each pair appears in both rows), rows sorted by j.
     void csr(std::vector<std::int64_t>& offsets, std::vector<std::int32_t>& idx, bool sort_rows = false) const {
         const std::size_t n = n_;
@@ -158,8 +208,48 @@ template <int D> class CellList {
         }
     }
 
+    // Half CSR lists (positions as of build()): row i holds each j > i with keep(i, j, r2), rows sorted by j (each unordered
+    // pair appears once, in the row of its smaller index). One search pass: every thread collects
+    // the rows of its static block of particles in its own buffer, then copies them into idx.
+    template <class Keep>
+    void csr_half_if(std::vector<std::int64_t>& offsets, std::vector<std::int32_t>& idx, Keep&& keep) const {
+        const std::size_t n = n_;
+        offsets.assign(n + 1, 0);
+#ifdef _OPENMP
+        const int nt = n > 1000 ? omp_get_max_threads() : 1;
+#else
+        const int nt = 1;
+#endif
+        if (static_cast<int>(tmp_.size()) < nt) tmp_.resize(nt);
+        #pragma omp parallel num_threads(nt) if (nt > 1)
+        {
+#ifdef _OPENMP
+            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+#else
+            const int tid = 0, nth = 1;
+#endif
+            const std::size_t i0 = n * tid / nth, i1 = n * (tid + 1) / nth;
+            std::vector<std::int32_t>& loc = tmp_[tid];
+            std::size_t cnt = 0;
+            for (std::size_t i = i0; i < i1; ++i) {
+                const std::size_t start = cnt;
+                cnt = collect_above(i, keep, loc, cnt);
+                std::sort(loc.begin() + start, loc.begin() + cnt);
+                offsets[i + 1] = static_cast<std::int64_t>(cnt - start);
+            }
+            #pragma omp barrier
+            #pragma omp single
+            {
+                for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
+                idx.resize(static_cast<std::size_t>(offsets[n]));
+            }
+            std::copy(loc.begin(), loc.begin() + cnt, idx.begin() + offsets[i0]);
+        }
+    }
+
     std::size_t size() const { return n_; }
     double cutoff() const { return rc_; }
+    bool any_periodic() const { for (int d = 0; d < D; ++d) if (box_.periodic[d]) return true; return false; }
 
   private:
     struct Coords { long c[D]; long& operator[](int d) { return c[d]; } const long& operator[](int d) const { return c[d]; } };
@@ -187,6 +277,8 @@ template <int D> class CellList {
     long nc_[D] = {};
     std::vector<std::size_t> cell_start_, cell_of_;
     std::vector<std::int64_t> sorted_;
+    std::vector<double> xc_;   // positions in cell order
+    mutable std::vector<std::vector<std::int32_t>> tmp_;  // per-thread rows of csr_half_if
 };
 
 }  // namespace sph

@@ -18,6 +18,8 @@
 // Integrator: kick-drift-kick (velocity Verlet) applied to v, rho, e, S and T with one rate
 // evaluation per step (rates at the new positions use the predicted v* = v_half + dt/2 a);
 // second order for position-dependent forces.
+// Pair loops: half Verlet list (each pair once, terms added to both particles with the symmetry
+// grad_j W_ji = -grad_i W_ij), per-thread accumulators summed after the pass (see pair_pass).
 // Pairs of different bodies: by default only compressive pressure and artificial viscosity act
 // between them (no tension or shear across a body interface); set interbody_coupling to glue them.
 #pragma once
@@ -110,11 +112,12 @@ template <int D> class Solver {
         add(s.x); add(s.v); add(s.rho); add(s.mass); add(s.h); add(s.e); add(s.p); add(s.cs); add(s.S); add(s.eps_dot);
         add(s.eps_p); add(s.damage); add(s.T); add(s.mat); add(s.body); add(s.fixed); add(s.T_fixed);
         add(a_); add(drho_); add(de_); add(dS_); add(dT_); add(xsph_); add(R_); add(Aover_); add(muv_); add(eav_); add(hfac_);
-        add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pdx_); add(pw_); add(pdw_);
+        add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pw_); add(pdw_); add(bufc_); add(bufx_);
         add(xref_); add(href_); add(vol_);
         return b;
     }
-    std::size_t n_pairs() const { return nbr_.size(); }
+    // Listed (Verlet) neighbour entries counted in both directions, i.e. the size of the full list.
+    std::size_t n_pairs() const { return 2 * nbr_.size(); }
 
     void initialize() {
         const std::size_t n = s.n;
@@ -303,8 +306,28 @@ template <int D> class Solver {
     const std::vector<double>& density_rate() const { return drho_; }
     const std::vector<double>& energy_rate() const { return de_; }
     const std::vector<double>& temperature_rate() const { return dT_; }
+    // The half Verlet list (row i: listed j > i, sorted).
     const std::vector<std::int64_t>& nbr_offsets() const { return off_; }
     const std::vector<std::int32_t>& nbr_indices() const { return nbr_; }
+    // Full CSR lists (both directions, rows sorted by j) expanded from the half Verlet list;
+    // empty before the first rate evaluation.
+    void full_neighbor_csr(std::vector<std::int64_t>& off, std::vector<std::int32_t>& idx) const {
+        off.clear(); idx.clear();
+        if (off_.size() != s.n + 1) return;
+        const std::size_t n = s.n;
+        off.assign(n + 1, 0);
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::int64_t q = off_[i]; q < off_[i + 1]; ++q) { ++off[i + 1]; ++off[static_cast<std::size_t>(nbr_[q]) + 1]; }
+        for (std::size_t i = 0; i < n; ++i) off[i + 1] += off[i];
+        idx.resize(static_cast<std::size_t>(off[n]));
+        std::vector<std::int64_t> fill(off.begin(), off.end() - 1);
+        for (std::size_t i = 0; i < n; ++i)   // rows i' < i have already put their entry i into row i
+            for (std::int64_t q = off_[i]; q < off_[i + 1]; ++q) {
+                const std::size_t j = static_cast<std::size_t>(nbr_[q]);
+                idx[fill[i]++] = static_cast<std::int32_t>(j);
+                idx[fill[j]++] = static_cast<std::int32_t>(i);
+            }
+    }
 
     // Evaluate all rates at the current state (public for tests of single evaluations).
     void compute_rates() {
@@ -335,9 +358,8 @@ template <int D> class Solver {
             if (fused) stress_terms(static_cast<std::size_t>(i));
             vol_[i] = s.mass[i] / s.rho[i];
         }
-        const double sup2 = ker.support() * ker.support();
         lap(0);
-        // 2. neighbours
+        // 2. neighbours: half Verlet lists (each pair once, in the row of its smaller index)
         Box<D> box;
         bool anyper = false;
         for (int d = 0; d < D; ++d) anyper = anyper || P.periodic[d];
@@ -349,122 +371,48 @@ template <int D> class Solver {
             const double sup = ker.support() * (1.0 + P.neighbor_skin);
             cl_.build(s.x.data(), n, sup * hmax, box);
             const double* hh = s.h.data();
-            cl_.csr_if(off_, nbr_, [&](long long i, std::size_t j, double r2) {
+            cl_.csr_half_if(off_, nbr_, [&](std::size_t i, std::size_t j, double r2) {
                 const double rc = 0.5 * sup * (hh[i] + hh[j]);
                 return r2 < rc * rc;
             });
             xref_ = s.x; href_ = s.h;
+            maxrow_ = 0;
+            for (std::size_t i = 0; i < n; ++i) maxrow_ = std::max(maxrow_, static_cast<std::size_t>(off_[i + 1] - off_[i]));
             hmin_b_ = 1e300;
             for (std::size_t i = 0; i < n; ++i) hmin_b_ = std::min(hmin_b_, s.h[i]);
             ++rebuilds;
         }
         const std::size_t nnz = nbr_.size();
-        if (!fused) { pdx_.resize(nnz * D); pw_.resize(nnz); pdw_.resize(nnz); }
+        if (!fused) { pw_.resize(nnz); pdw_.resize(nnz); }
+        const int nt = num_threads();
+        const bool extra = P.kernel_correction || P.xsph_eps > 0.0 || P.heat;
+        bufc_.resize(static_cast<std::size_t>(nt) * n * KC);
+        bufx_.resize(extra ? static_cast<std::size_t>(nt) * n * KX : 0);
         lap(1);
-        // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat
-        #pragma omp parallel for schedule(dynamic, 128) if (s.n > kParallelMin)
+        // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat (+ momentum and energy when fused)
+        const bool cubic = P.kernel == KernelKind::CubicSpline;
+        if (fused) {
+            if (cubic) pair_pass<CubicSpline<D>, PassMode::Fused>(fc, extra); else pair_pass<WendlandC2<D>, PassMode::Fused>(fc, extra);
+        } else {
+            if (cubic) pair_pass<CubicSpline<D>, PassMode::Kin>(fc, extra); else pair_pass<WendlandC2<D>, PassMode::Kin>(fc, extra);
+        }
+        #pragma omp parallel for schedule(static) if (s.n > kParallelMin)
         for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
             const std::size_t i = static_cast<std::size_t>(ii);
-            const Material& mi = materials[s.mat[i]];
-            const V vi = V::load(&s.v[i * D]);
-            M L, B;
-            double drho = 0.0, dT = 0.0;
-            M Ai, Ri;
-            if (fused) { Ai = M::load(&Aover_[i * D * D]); Ri = M::load(&R_[i * D * D]); }
-            V acc; double de = 0.0, eav = 0.0, mumax = 0.0;
-            V xs;
-            const bool heat_i = P.heat && mi.thermal.k > 0 && mi.thermal.cp > 0;
-            for (std::int64_t q = off_[i]; q < off_[i + 1]; ++q) {
-                const std::size_t j = static_cast<std::size_t>(nbr_[q]);
-                const V dx = cl_.separation(&s.x[i * D], &s.x[j * D]);
-                const double r2 = norm2(dx);
-                const double hij = 0.5 * (s.h[i] + s.h[j]);
-                if (r2 >= sup2 * hij * hij) {   // listed (skin) but outside the support
-                    if (!fused) { dx.store(&pdx_[q * D]); pw_[q] = 0.0; pdw_[q] = 0.0; }
-                    continue;
-                }
-                const double r = std::sqrt(r2);
-                double wv, dw;
-                ker.w_dwdr(r, hij, wv, dw);
-                const double dwr = r > 1e-300 ? dw / r : 0.0;
-                if (!fused) { dx.store(&pdx_[q * D]); pw_[q] = wv; pdw_[q] = dwr; }
-                if (wv == 0.0 && dw == 0.0) continue;
-                const V g = dx * dwr;
-                const double Vj = vol_[j];
-                const V vj = V::load(&s.v[j * D]);
-                const V vij = vi - vj;
-                if (fused) pair_force(fc, i, j, dx, g, wv, vij, hij, Ai, Ri, acc, de, eav, mumax);
-                if (P.mechanics) {
-                    drho += Vj * dot(vij, g);
-                    if (P.interbody_coupling || s.body[i] == s.body[j]) {
-                        L -= outer(vij, g) * Vj;
-                        if (P.kernel_correction) B -= outer(dx, g) * Vj;
-                    }
-                    if (P.xsph_eps > 0.0) xs -= vij * (s.mass[j] / (0.5 * (s.rho[i] + s.rho[j])) * wv);
-                }
-                if (heat_i) {
-                    const Material& mj = materials[s.mat[j]];
-                    if (mj.thermal.k > 0) {
-                        const double kij = 4.0 * mi.thermal.k * mj.thermal.k / (mi.thermal.k + mj.thermal.k);
-                        dT += Vj * kij * (s.T[i] - s.T[j]) * dot(dx, g) / (r * r + P.heat_eta2 * hij * hij);
-                    }
-                }
-            }
-            if (fused) {
-                for (int d = 0; d < D; ++d) acc[d] += P.gravity[d];
-                acc.store(&a_[i * D]);
-                de_[i] = de; eav_[i] = eav; muv_[i] = mumax;
-            }
-            drho_[i] = P.mechanics ? s.rho[i] * drho : 0.0;
-            dT_[i] = heat_i ? dT / (s.rho[i] * mi.thermal.cp) : 0.0;
-            if (P.kernel_correction && P.mechanics) {
-                M Binv;
-                if (inverse(B, Binv)) L = matmul(L, Binv);
-            }
-            (xs * P.xsph_eps).store(&xsph_[i * D]);
-            M ed = (L + L.transpose()) * 0.5;
-            M W = (L - L.transpose()) * 0.5;
-            ed.store(&s.eps_dot[i * D * D]);
-            M S = M::load(&s.S[i * D * D]);
-            M dS;
-            const auto sk = mi.strength.kind;
-            if (sk == StrengthKind::Newtonian) {
-                M dev = ed; const double tr = ed.trace() / 3.0;
-                for (int d = 0; d < D; ++d) dev(d, d) -= tr;
-                S = dev * (2.0 * mi.strength.mu);
-                S.store(&s.S[i * D * D]);
-            } else if (sk == StrengthKind::Elastic || sk == StrengthKind::J2 || sk == StrengthKind::JH2) {
-                M dev = ed; const double tr = ed.trace() / 3.0;
-                for (int d = 0; d < D; ++d) dev(d, d) -= tr;
-                dS = dev * (2.0 * mi.strength.G) + matmul(W, S) - matmul(S, W);
-            }
-            if (!P.mechanics) dS = M{};
-            dS.store(&dS_[i * D * D]);
-            if (!fused) stress_terms(i);
+            reduce_threads(i, extra);
+            if (fused) finish_forces(i);
+            finish_kinematics(i, fused, extra);
         }
         lap(2);
         // 4. pass C: momentum and energy
-        const int nt = num_threads();
         std::vector<double> tl(static_cast<std::size_t>(nt) * nbody_ * 4, 0.0);
         if (P.mechanics && !fused) {
-            #pragma omp parallel for schedule(dynamic, 128) if (s.n > kParallelMin)
+            if (cubic) pair_pass<CubicSpline<D>, PassMode::Frc>(fc, false); else pair_pass<WendlandC2<D>, PassMode::Frc>(fc, false);
+            #pragma omp parallel for schedule(static) if (s.n > kParallelMin)
             for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
                 const std::size_t i = static_cast<std::size_t>(ii);
-                const V vi = V::load(&s.v[i * D]);
-                const M Ai = M::load(&Aover_[i * D * D]);
-                const M Ri = M::load(&R_[i * D * D]);
-                V acc; double de = 0.0, eav = 0.0, mumax = 0.0;
-                for (std::int64_t q = off_[i]; q < off_[i + 1]; ++q) {
-                    const std::size_t j = static_cast<std::size_t>(nbr_[q]);
-                    if (pw_[q] == 0.0 && pdw_[q] == 0.0) continue;
-                    const V dx = V::load(&pdx_[q * D]);
-                    const V g = dx * pdw_[q];
-                    const V vij = vi - V::load(&s.v[j * D]);
-                    pair_force(fc, i, j, dx, g, pw_[q], vij, 0.5 * (s.h[i] + s.h[j]), Ai, Ri, acc, de, eav, mumax);
-                }
-                for (int d = 0; d < D; ++d) acc[d] += P.gravity[d];
-                acc.store(&a_[i * D]);
-                de_[i] = de; eav_[i] = eav; muv_[i] = mumax;
+                reduce_threads(i, false);
+                finish_forces(i);
             }
         } else if (!P.mechanics) {
             std::fill(a_.begin(), a_.end(), 0.0); std::fill(de_.begin(), de_.end(), 0.0);
@@ -555,6 +503,13 @@ template <int D> class Solver {
         return 1;
 #endif
     }
+    static int num_team() {
+#ifdef _OPENMP
+        return omp_get_num_threads();
+#else
+        return 1;
+#endif
+    }
     static int thread_id() {
 #ifdef _OPENMP
         return omp_get_thread_num();
@@ -588,40 +543,243 @@ template <int D> class Solver {
     struct ForceCtx { double wdp1 = 0.0; int n_art = 4; bool n_int = true; bool art = false; };
     static double ipow_rt(double x, int k) { double r = 1.0; for (int t = 0; t < k; ++t) r *= x; return r; }
 
-    // Momentum / energy / AV contribution of pair (i, j): the symmetric form of solver.hpp's header.
-    inline void pair_force(const ForceCtx& fc, std::size_t i, std::size_t j, const V& dx, const V& g, double wv,
-                           const V& vij, double hij, const M& Ai, const M& Ri,
-                           V& acc, double& de, double& eav, double& mumax) const {
+    // Per-thread pair accumulators, one block of n particles per thread (no atomics, no shared
+    // writes): core = acceleration, de/dt, AV dissipation, drho sum, max mu, velocity gradient L;
+    // extra (kernel correction, XSPH, heat) = B matrix, XSPH sum, heat sum.
+    static constexpr int kA = 0, kDE = D, kEAV = D + 1, kDRHO = D + 2, kMU = D + 3, kL = D + 4, KC = D + 4 + D * D;
+    static constexpr int kB = 0, kXS = D * D, kDT = D * D + D, KX = D * D + D + 1;
+    // Fused: kinematics and forces in one pass; Kin: kinematics only, storing W and (dW/dr)/r of
+    // each listed pair; Frc: momentum and energy only, from the stored kernel values.
+    enum class PassMode { Fused, Kin, Frc };
+
+    // One pass over the half neighbour list: each pair (i < j) is evaluated once and its
+    // contributions go to both particles (the pair terms are symmetric or antisymmetric in i, j:
+    // see the equations at the top; grad_j W_ji = -grad_i W_ij).  Kernel K is fixed at compile time.
+    template <class K, PassMode MODE> void pair_pass(const ForceCtx& fc, bool extra) {
+        constexpr bool KIN = MODE != PassMode::Frc, FRC = MODE != PassMode::Kin;
+        const std::size_t n = s.n;
         const auto& P = params;
-        const double vx = dot(vij, dx);
-        double Pi = 0.0;
-        if (vx < 0.0) {
-            const double mu = hij * vx / (norm2(dx) + P.av_eta2 * hij * hij);
-            const double cij = 0.5 * (s.cs[i] + s.cs[j]);
-            const double rij = 0.5 * (s.rho[i] + s.rho[j]);
-            Pi = (-P.av_alpha * cij * mu + P.av_beta * mu * mu) / rij;
-            mumax = std::max(mumax, -mu);
-        }
-        M T;
-        if (P.interbody_coupling || s.body[i] == s.body[j]) {
-            T = Ai + M::load(&Aover_[j * D * D]);
-            if (fc.art) {
-                const double wdp = fc.wdp1 / ipow<D>(hij);   // W(dp, h_ij)
-                const double ratio = wv / wdp;
-                const double f = fc.n_int ? ipow_rt(ratio, fc.n_art) : std::pow(ratio, P.art_stress_n);
-                T += (Ri + M::load(&R_[j * D * D])) * f;
+        const double sup2 = K::support * K::support, sig = K::sigma();
+        const bool per = cl_.any_periodic(), mech = P.mechanics, coupled = P.interbody_coupling;
+        const bool xsph = P.xsph_eps > 0.0, kc = P.kernel_correction, heat = P.heat;
+        const double* X = s.x.data(); const double* Vv = s.v.data(); const double* H = s.h.data();
+        const double* VOL = vol_.data(); const double* MS = s.mass.data(); const double* RHO = s.rho.data();
+        const double* CS = s.cs.data(); const double* AO = Aover_.data(); const double* RR = R_.data();
+        const std::int32_t* BODY = s.body.data();
+        const std::int64_t* OFF = off_.data(); const std::int32_t* NB = nbr_.data();
+        #pragma omp parallel if (n > kParallelMin)
+        {
+            const int tid = thread_id();
+            #pragma omp single
+            team_ = num_team();
+            double* C = bufc_.data() + static_cast<std::size_t>(tid) * n * KC;
+            double* XB = extra ? bufx_.data() + static_cast<std::size_t>(tid) * n * KX : nullptr;
+            std::fill(C, C + n * KC, 0.0);
+            if (XB) std::fill(XB, XB + n * KX, 0.0);
+            // row scratch: separations, h_ij, r^2, W, (dW/dr)/r and the in-support entries
+            std::vector<double> scr(static_cast<std::size_t>(D + 4) * maxrow_ + 1);
+            std::vector<std::int32_t> sel(maxrow_ + 1);
+            #pragma omp for schedule(static)
+            for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
+                const std::size_t i = static_cast<std::size_t>(ii);
+                const V xi = V::load(X + i * D), vi = V::load(Vv + i * D);
+                const double hi = H[i], voli = VOL[i], mi = MS[i], rhoi = RHO[i], csi = CS[i];
+                const std::int32_t bi = BODY[i];
+                M Ai, Ri;
+                if constexpr (FRC) { Ai = M::load(AO + i * D * D); if (fc.art) Ri = M::load(RR + i * D * D); }
+                const Material& mti = materials[s.mat[i]];
+                const double ki = mti.thermal.k, cpi = mti.thermal.cp;
+                V acc, xs; M L, B;
+                double de = 0.0, eav = 0.0, mumax = 0.0, drho = 0.0, dT = 0.0;
+                const std::int64_t q0 = OFF[i];
+                const int m = static_cast<int>(OFF[i + 1] - q0);
+                double* sdx = scr.data();            // D x m, component-major
+                double* shh = sdx + D * m;
+                double* sr2 = shh + m;
+                double* sw = sr2 + m;
+                double* sdw = sw + m;
+                // (a) separations of the row (gather), then kernel values of the row (no branches: vectorisable)
+                for (int k = 0; k < m; ++k) {
+                    const std::size_t j = static_cast<std::size_t>(NB[q0 + k]);
+                    const V dx = per ? cl_.separation(X + i * D, X + j * D) : xi - V::load(X + j * D);
+                    for (int d = 0; d < D; ++d) sdx[d * m + k] = dx[d];
+                    sr2[k] = norm2(dx);
+                    shh[k] = 0.5 * (hi + H[j]);
+                }
+                if constexpr (MODE == PassMode::Frc) {
+                    for (int k = 0; k < m; ++k) { sw[k] = pw_[q0 + k]; sdw[k] = pdw_[q0 + k]; }
+                } else {
+                    #pragma omp simd
+                    for (int k = 0; k < m; ++k) {
+                        const double r2 = sr2[k], hij = shh[k];
+                        const bool in = r2 < sup2 * hij * hij;   // listed (skin) pairs outside the support get W = 0
+                        const double ih = 1.0 / hij;
+                        const double r = std::sqrt(r2);
+                        double fq, dfq;
+                        K::f_dfq(in ? r * ih : 0.0, fq, dfq);
+                        const double sk = sig * ipow<D>(ih);
+                        sw[k] = in ? sk * fq : 0.0;
+                        sdw[k] = in ? sk * ih * ih * dfq : 0.0;   // (dW/dr)/r
+                    }
+                    if constexpr (MODE == PassMode::Kin)
+                        for (int k = 0; k < m; ++k) { pw_[q0 + k] = sw[k]; pdw_[q0 + k] = sdw[k]; }
+                }
+                int ns = 0;   // (b) the entries with a non-zero kernel (branch-free compaction)
+                for (int k = 0; k < m; ++k) { sel[ns] = k; ns += (sw[k] != 0.0 || sdw[k] != 0.0); }
+                // (c) pair terms
+                for (int t = 0; t < ns; ++t) {
+                    const int k = sel[t];
+                    const std::size_t j = static_cast<std::size_t>(NB[q0 + k]);
+                    V dx; for (int d = 0; d < D; ++d) dx[d] = sdx[d * m + k];
+                    const double r2 = sr2[k], hij = shh[k], wv = sw[k], dwr = sdw[k];
+                    const V g = dx * dwr;
+                    const V vij = vi - V::load(Vv + j * D);
+                    const double vg = dot(vij, g);
+                    const bool same = coupled || bi == BODY[j];
+                    double* Cj = C + j * KC;
+                    if constexpr (KIN) {
+                        double* Xj = XB ? XB + j * KX : nullptr;
+                        if (mech) {
+                            const double Vj = VOL[j];
+                            drho += Vj * vg; Cj[kDRHO] += voli * vg;
+                            if (same) {
+                                const M o = outer(vij, g);
+                                L -= o * Vj;
+                                for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) Cj[kL + a * D + b] -= o(a, b) * voli;
+                                if (kc) {
+                                    const M ob = outer(dx, g);
+                                    B -= ob * Vj;
+                                    for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) Xj[kB + a * D + b] -= ob(a, b) * voli;
+                                }
+                            }
+                            if (xsph) {
+                                const double rij = 0.5 * (rhoi + RHO[j]);
+                                xs -= vij * (MS[j] / rij * wv);
+                                const V xj = vij * (mi / rij * wv);
+                                for (int d = 0; d < D; ++d) Xj[kXS + d] += xj[d];
+                            }
+                        }
+                        if (heat && ki > 0) {
+                            const Material& mtj = materials[s.mat[j]];
+                            const double kj = mtj.thermal.k;
+                            if (kj > 0 && (cpi > 0 || mtj.thermal.cp > 0)) {
+                                const double kij = 4.0 * ki * kj / (ki + kj);
+                                const double lap = kij * (s.T[i] - s.T[j]) * dot(dx, g) / (r2 + P.heat_eta2 * hij * hij);
+                                if (cpi > 0) dT += VOL[j] * lap;
+                                if (mtj.thermal.cp > 0) Xj[kDT] -= voli * lap;
+                            }
+                        }
+                    }
+                    if constexpr (FRC) {
+                        // Monaghan AV for approaching pairs (vx < 0), evaluated without a branch
+                        const double vx = dot(vij, dx);
+                        const bool appr = vx < 0.0;
+                        const double mu = appr ? hij * vx / (r2 + P.av_eta2 * hij * hij) : 0.0;
+                        const double cij = 0.5 * (csi + CS[j]);
+                        const double rij = 0.5 * (rhoi + RHO[j]);
+                        const double Pi = appr ? (-P.av_alpha * cij * mu + P.av_beta * mu * mu) / rij : 0.0;
+                        mumax = std::max(mumax, -mu);
+                        Cj[kMU] = std::max(Cj[kMU], -mu);
+                        M T;
+                        if (same) {
+                            T = Ai + M::load(AO + j * D * D);
+                            if (fc.art) {
+                                const double wdp = fc.wdp1 / ipow<D>(hij);   // W(dp, h_ij)
+                                const double ratio = wv / wdp;
+                                const double f = fc.n_int ? ipow_rt(ratio, fc.n_art) : std::pow(ratio, P.art_stress_n);
+                                T += (Ri + M::load(RR + j * D * D)) * f;
+                            }
+                        } else {  // across a body interface: compression only
+                            const double pi_ = std::max(s.p[i], 0.0) / (rhoi * rhoi);
+                            const double pj_ = std::max(s.p[j], 0.0) / (RHO[j] * RHO[j]);
+                            for (int d = 0; d < D; ++d) T(d, d) = -(pi_ + pj_);
+                        }
+                        const V Tg = matvec(T, g);
+                        const V F = Tg - g * Pi;
+                        const double mj = MS[j];
+                        acc += F * mj;
+                        for (int d = 0; d < D; ++d) Cj[kA + d] -= F[d] * mi;
+                        const double w = dot(vij, Tg) - Pi * vg;
+                        de -= 0.5 * mj * w; Cj[kDE] -= 0.5 * mi * w;
+                        eav += 0.5 * mj * Pi * vg; Cj[kEAV] += 0.5 * mi * Pi * vg;
+                    }
+                }
+                double* Ci = C + i * KC;
+                if constexpr (FRC) {
+                    for (int d = 0; d < D; ++d) Ci[kA + d] += acc[d];
+                    Ci[kDE] += de; Ci[kEAV] += eav; Ci[kMU] = std::max(Ci[kMU], mumax);
+                }
+                if constexpr (KIN) {
+                    Ci[kDRHO] += drho;
+                    for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) Ci[kL + a * D + b] += L(a, b);
+                    if (XB) {
+                        double* Xi = XB + i * KX;
+                        for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) Xi[kB + a * D + b] += B(a, b);
+                        for (int d = 0; d < D; ++d) Xi[kXS + d] += xs[d];
+                        Xi[kDT] += dT;
+                    }
+                }
             }
-        } else {  // across a body interface: compression only
-            const double pi_ = std::max(s.p[i], 0.0) / (s.rho[i] * s.rho[i]);
-            const double pj_ = std::max(s.p[j], 0.0) / (s.rho[j] * s.rho[j]);
-            for (int d = 0; d < D; ++d) T(d, d) = -(pi_ + pj_);
         }
-        const V Tg = matvec(T, g);
-        const double mj = s.mass[j];
-        acc += (Tg - g * Pi) * mj;
-        const double vg = dot(vij, g);
-        de -= 0.5 * mj * (dot(vij, Tg) - Pi * vg);
-        eav += 0.5 * mj * Pi * vg;
+    }
+
+    // Sum the per-thread accumulators of particle i into thread 0's block (max for mu).
+    void reduce_threads(std::size_t i, bool extra) {
+        const std::size_t n = s.n;
+        double* C0 = bufc_.data() + i * KC;
+        for (int t = 1; t < team_; ++t) {
+            const double* Ct = bufc_.data() + (static_cast<std::size_t>(t) * n + i) * KC;
+            for (int k = 0; k < KC; ++k) C0[k] = k == kMU ? std::max(C0[k], Ct[k]) : C0[k] + Ct[k];
+        }
+        if (!extra) return;
+        double* X0 = bufx_.data() + i * KX;
+        for (int t = 1; t < team_; ++t) {
+            const double* Xt = bufx_.data() + (static_cast<std::size_t>(t) * n + i) * KX;
+            for (int k = 0; k < KX; ++k) X0[k] += Xt[k];
+        }
+    }
+
+    // Acceleration, energy rate, AV dissipation and max mu of particle i from the pair sums.
+    void finish_forces(std::size_t i) {
+        const double* C = bufc_.data() + i * KC;
+        for (int d = 0; d < D; ++d) a_[i * D + d] = C[kA + d] + params.gravity[d];
+        de_[i] = C[kDE]; eav_[i] = C[kEAV]; muv_[i] = C[kMU];
+    }
+
+    // Density and temperature rates, XSPH, strain rate and Jaumann stress rate of particle i.
+    void finish_kinematics(std::size_t i, bool fused, bool extra) {
+        const auto& P = params;
+        const Material& mi = materials[s.mat[i]];
+        const double* C = bufc_.data() + i * KC;
+        const double* X = extra ? bufx_.data() + i * KX : nullptr;
+        const bool heat_i = P.heat && mi.thermal.k > 0 && mi.thermal.cp > 0;
+        drho_[i] = P.mechanics ? s.rho[i] * C[kDRHO] : 0.0;
+        dT_[i] = heat_i ? X[kDT] / (s.rho[i] * mi.thermal.cp) : 0.0;
+        M L = M::load(C + kL);
+        if (P.kernel_correction && P.mechanics) {
+            M Binv;
+            if (inverse(M::load(X + kB), Binv)) L = matmul(L, Binv);
+        }
+        for (int d = 0; d < D; ++d) xsph_[i * D + d] = X ? X[kXS + d] * P.xsph_eps : 0.0;
+        M ed = (L + L.transpose()) * 0.5;
+        M W = (L - L.transpose()) * 0.5;
+        ed.store(&s.eps_dot[i * D * D]);
+        M S = M::load(&s.S[i * D * D]);
+        M dS;
+        const auto sk = mi.strength.kind;
+        if (sk == StrengthKind::Newtonian) {
+            M dev = ed; const double tr = ed.trace() / 3.0;
+            for (int d = 0; d < D; ++d) dev(d, d) -= tr;
+            S = dev * (2.0 * mi.strength.mu);
+            S.store(&s.S[i * D * D]);
+        } else if (sk == StrengthKind::Elastic || sk == StrengthKind::J2 || sk == StrengthKind::JH2) {
+            M dev = ed; const double tr = ed.trace() / 3.0;
+            for (int d = 0; d < D; ++d) dev(d, d) -= tr;
+            dS = dev * (2.0 * mi.strength.G) + matmul(W, S) - matmul(S, W);
+        }
+        if (!P.mechanics) dS = M{};
+        dS.store(&dS_[i * D * D]);
+        if (!fused) stress_terms(i);
     }
 
     void update_pressure(std::size_t i) {
@@ -751,7 +909,10 @@ template <int D> class Solver {
     CellList<D> cl_;
     std::vector<std::int64_t> off_;
     std::vector<std::int32_t> nbr_;
-    std::vector<double> pdx_, pw_, pdw_;        // per pair: x_i - x_j, W, (dW/dr)/r
+    std::vector<double> pw_, pdw_;              // per listed pair (non-fused passes): W, (dW/dr)/r
+    std::vector<double> bufc_, bufx_;           // per-thread pair accumulators (see KC, KX)
+    int team_ = 1;                              // threads of the last pair pass
+    std::size_t maxrow_ = 0;                    // longest row of the half list
     std::vector<double> vol_;                    // per particle m / rho
     std::vector<double> xref_, href_;            // positions and h at the last list build
     double hmin_b_ = 0.0;

@@ -57,7 +57,7 @@ template <int D> inline double equivalent_strain_rate(const Mat<D>& ed) {
 // JH-2 equivalent strength [Pa] at pressure p, damage Dm, equivalent strain rate.
 inline double jh2_strength(const StrengthParams& q, double p, double Dm, double eps_rate) {
     const double Ps = p / q.P_HEL, Ts = q.T / q.P_HEL;
-    const double rate = 1.0 + q.C * std::log(std::max(eps_rate / q.eps0, 1.0));
+    const double rate = q.C != 0.0 ? 1.0 + q.C * std::log(std::max(eps_rate / q.eps0, 1.0)) : 1.0;
     const double si = (Ps + Ts > 0.0) ? q.A * std::pow(Ps + Ts, q.N) * rate : 0.0;
     const double sf = (Ps > 0.0) ? std::min(q.B * std::pow(Ps, q.M) * rate, q.SFMAX) : 0.0;
     const double s = si - Dm * (si - sf);
