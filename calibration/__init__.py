@@ -10,10 +10,11 @@ parallel bond onto JCFpm and what the calibration achieves.
 """
 from __future__ import annotations
 
-from .params import CalibratedParams, load_params, params_from_mapping, write_params
+from .params import (CalibratedParams, load_params, params_from_mapping, params_input,
+                     write_params)
 from .targets import TARGET, TARGETS
 
-__all__ = ["CalibratedParams", "load_params", "params_from_mapping", "write_params",
+__all__ = ["CalibratedParams", "load_params", "params_from_mapping", "params_input", "write_params",
            "TARGET", "TARGETS", "calibrate"]
 
 

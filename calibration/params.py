@@ -126,6 +126,17 @@ def params_path(name: str | Path) -> Path:
     return PARAMS_DIR / f"{name}.json"
 
 
+def params_input(name: str) -> dict[str, Any]:
+    """The material of parameter set ``name`` as a run input (see ``tbcrun.Config.inputs``).
+
+    Only the material parameters count: a re-run of the calibration that lands on the
+    same parameters (new timestamps, wall time) leaves every dependent run valid.
+    """
+    if not name:
+        return {}
+    return {f"calibration:{name}": to_dict(load_params(name).material)}
+
+
 def load_params(name: str | Path) -> CalibratedParams:
     """Load ``calibration/params/<name>.json`` (or a path) strictly; see the module docstring.
 

@@ -185,6 +185,26 @@ class Config:
     def validate(self) -> None:
         """Cross-field checks; override and raise :class:`ConfigError`."""
 
+    def inputs(self) -> dict[str, Any]:
+        """Data this configuration reads from files, as JSON-able values (default: none).
+
+        A run's identity (:attr:`tbcrun.runs.RunSpec.config_hash`) includes it, so a
+        run is not reused once a file it read has changed: e.g. a scene that names a
+        calibrated parameter set returns that set's material parameters here.
+        Override where a field names a file.
+        """
+        return {}
+
+
+def collect_inputs(cfg: Config) -> dict[str, Any]:
+    """:meth:`Config.inputs` of ``cfg`` and of every configuration nested in it."""
+    out = dict(cfg.inputs())
+    for f in fields(cfg):
+        v = getattr(cfg, f.name)
+        if isinstance(v, Config):
+            out.update(collect_inputs(v))
+    return out
+
 
 def from_mapping(cls: type[Config], data: Mapping[str, Any], *, where: str | None = None) -> Config:
     """Build ``cls`` from a mapping, refusing unknown keys, wrong types and bad values."""

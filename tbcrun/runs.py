@@ -18,6 +18,7 @@ the run writes.
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import hashlib
 import json
 import os
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .config import Config, to_dict
+from .config import Config, collect_inputs, to_dict
 from .provenance import versions
 
 DONE, RUNNING, FAILED, MISSING = "done", "running", "failed", "missing"
@@ -58,16 +59,23 @@ class RunSpec:
             raise TypeError(f"run {self.name}: config must be a tbcrun.config.Config")
 
     def record(self) -> dict[str, Any]:
+        """Name, configuration, seed and, where the configuration reads files, their data."""
         cls = type(self.config)
-        return {
+        rec = {
             "name": self.name,
             "config_type": f"{cls.__module__}.{cls.__qualname__}",
             "config": to_dict(self.config),
             "seed": self.seed,
         }
+        inputs = collect_inputs(self.config)
+        if inputs:  # absent when empty: the hashes of runs that read no file stay as they were
+            rec["inputs"] = inputs
+        return rec
 
-    @property
+    @functools.cached_property
     def config_hash(self) -> str:
+        """Hash of the record without the name; computed once (a worker gets the parent's
+        value with the pickled spec, so both agree on the folder even if a file changed)."""
         rec = self.record()
         rec.pop("name")
         return hashlib.sha256(canonical_json(rec).encode()).hexdigest()[:12]

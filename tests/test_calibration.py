@@ -229,3 +229,30 @@ def test_quick_calibration_resumes_from_cache(quick_run):
                       params_dir=root / "params", executor="inline", stream=io.StringIO())
     assert again["evaluations_computed"] == 0
     assert again["properties"] == summary["properties"]
+
+
+def test_a_run_is_not_reused_once_its_calibrated_material_changed(tmp_path):
+    """The run identity includes the material of the parameter set a scene names."""
+    from calibration.params import load_params, write_params
+    from tbcrun import RunSpec
+    from tbcrun.config import replace
+    from yade_scripts.cutting import CuttingConfig
+    from yade_scripts.indentation import IndentationConfig
+
+    base = load_params("tbc")
+    path = tmp_path / "set.json"
+    for cls in (CuttingConfig, IndentationConfig):
+        def run_id() -> str:
+            return RunSpec("r", cls(params=str(path))).run_id
+
+        write_params(base, path)
+        first = run_id()
+        # the same material, another timestamp and wall time: the same run
+        write_params(replace(base, created="2000-01-01T00:00:00+00:00", wall_time_s=1.0), path)
+        assert run_id() == first
+        # a 1 % stiffer bond in the same file: another run
+        write_params(replace(base, material=replace(
+            base.material, young_Pa=1.01 * base.material.young_Pa)), path)
+        assert run_id() != first
+        # a scene that reads no file keeps the identity it had before inputs existed
+        assert "inputs" not in RunSpec("r", cls(params="")).record()

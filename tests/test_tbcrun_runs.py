@@ -154,3 +154,35 @@ def test_index_links_folders_even_when_renamed(tmp_path):
     ReportPage(tmp_path, "alpha", "Alpha study").write()
     html = write_index(tmp_path).read_text()
     assert "href='alpha/index.html'" in html and "href='alpha-old/index.html'" in html
+
+
+_FILE_DATA = {"value": 1.0}
+
+
+@dataclass(frozen=True)
+class ReadsAFile(Config):
+    name: str = param("set", doc="which data")
+
+    def inputs(self) -> dict:
+        return {f"file:{self.name}": dict(_FILE_DATA)}
+
+
+@dataclass(frozen=True)
+class Holder(Config):
+    inner: ReadsAFile = param(ReadsAFile())
+    x: float = param(1.0)
+
+
+def test_run_identity_includes_the_data_of_files_nested_configs_read():
+    global _FILE_DATA
+    spec = RunSpec("r", Holder())
+    assert spec.record()["inputs"] == {"file:set": {"value": 1.0}}
+    first = spec.run_id
+    _FILE_DATA = {"value": 2.0}
+    try:
+        assert spec.run_id == first  # computed once per spec: parent and worker agree
+        assert RunSpec("r", Holder()).run_id != first  # a new spec sees the changed file
+    finally:
+        _FILE_DATA = {"value": 1.0}
+    assert RunSpec("r", Holder()).run_id == first
+    assert "inputs" not in RunSpec("r", Point()).record()

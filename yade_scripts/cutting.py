@@ -86,6 +86,12 @@ class CuttingConfig(ColumnarScene, Config):
                                ge=0.0)
     fine_chip_max_particles: int = param(5, doc="chips up to this size are 'fine'", ge=1)
 
+    def inputs(self) -> dict:
+        """The calibrated material this scene reads (part of the run's identity)."""
+        from calibration import params_input
+
+        return params_input(self.params)
+
     def validate(self) -> None:
         if self.depth_m >= self.height_m - self.fixed_layer_m:
             raise ConfigError(f"CuttingConfig.depth_m = {self.depth_m}: must be < height_m - "

@@ -84,6 +84,12 @@ class IndentationConfig(Config):
     densified_threshold: float = param(0.05, doc="area-fraction rise that counts as densified",
                                        gt=0.0, lt=1.0)
 
+    def inputs(self) -> dict:
+        """The calibrated material this scene reads (part of the run's identity)."""
+        from calibration import params_input
+
+        return params_input(self.params)
+
     def validate(self) -> None:
         if self.image and self.pixel_size_m <= 0.0:
             raise ConfigError(f"IndentationConfig.pixel_size_m = {self.pixel_size_m}: an image "
