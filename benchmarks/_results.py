@@ -1,4 +1,5 @@
-"""Where benchmark results go: a new JSON file per run, never overwriting an earlier one.
+"""Shared by the benchmarks: result files (a new JSON file per run, never overwriting an
+earlier one), the machine's state, and loading another build of the SPH core.
 
 ``write_result("sph_throughput", data)`` writes
 ``benchmarks/results/sph_throughput-<UTC time>.json`` with the data and the
@@ -15,6 +16,18 @@ from pathlib import Path
 from typing import Any
 
 RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def preload_core(path: str) -> None:
+    """Make ``import sph_ext`` use the extension module at ``path`` instead of the installed
+    one (to time two builds side by side under the same load)."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("sph_ext._core", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sys.modules["sph_ext._core"] = mod
 
 
 def cpu_model() -> str | None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
-import importlib.util
 import json
 import os
 import platform
@@ -30,15 +29,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from _results import cpu_model, write_result  # noqa: E402
-
-
-def _preload_core(path: str) -> None:
-    """Make `import sph_ext` use the extension module at `path` instead of the installed one."""
-    spec = importlib.util.spec_from_file_location("sph_ext._core", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    sys.modules["sph_ext._core"] = mod
+from _results import cpu_model, preload_core, write_result  # noqa: E402
 
 
 def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0):
@@ -106,7 +97,7 @@ def main():
     ap.add_argument("--label", default="", help="free text stored in the results (e.g. 'baseline')")
     a = ap.parse_args()
     if a.core:
-        _preload_core(os.path.abspath(a.core))
+        preload_core(os.path.abspath(a.core))
     import sph_ext as sx
     from sph_ext import _core
     from sph_ext import materials as M

@@ -3,8 +3,9 @@ LIGGGHTS 3.8.0's SPH (liggghts_inputs/sph_dambreak.py), same case.
 
 Both codes get the same particles (positions, densities, mass), kernel, h, Tait EOS, artificial
 viscosity, dynamic wall particles, fixed time step, neighbour skin and number of steps; the
-neighbour counts of both are recorded.  LIGGGHTS (Debian, MPI-only) runs on one rank, ours
-with 1 OpenMP thread (the like-for-like figure) and with 2 threads.  Each configuration is
+neighbour counts of both are recorded.  LIGGGHTS (Debian, MPI-only) runs on 1 and 2 MPI ranks
+(``--ranks``), ours with 1 and 2 OpenMP threads (``--threads``); the summary gives the ratio at
+each core count (ours with N threads / LIGGGHTS with N ranks) and against 1 rank.  Each configuration is
 repeated ``--reps`` times and the median is reported; the timed part is the step loop only
 (LIGGGHTS: its ``Loop time``; ours: ``run_steps``), set-up excluded.  The case starts from rest,
 so the neighbour lists are rebuilt rarely in both codes during the timed steps.
@@ -16,7 +17,7 @@ after, git commit, versions, every repetition, the phase breakdowns, the CPU sha
 on a shared machine:
 
     OMP_NUM_THREADS=1 nice .venv/bin/python benchmarks/sph_vs_liggghts.py [--column-particles 100]
-        [--steps 300] [--reps 3] [--threads 1 2]
+        [--steps 300] [--reps 3] [--threads 1 2] [--ranks 1 2] [--core PATH/_core.so]
 
 Suggested make target: ``bench-sph-liggghts`` running exactly that line.
 """
@@ -37,7 +38,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 sys.path.insert(0, HERE)
-from _results import RESULTS, cpu_model, write_result  # noqa: E402
+from _results import RESULTS, cpu_model, preload_core, write_result  # noqa: E402
 
 
 def measure_ours(cfg, steps: int, threads: int) -> dict:
@@ -63,15 +64,19 @@ def measure_ours(cfg, steps: int, threads: int) -> dict:
             "solver_bytes_per_particle": s.memory_bytes() / s.n}
 
 
-def measure_liggghts(cfg, steps: int, workdir: str) -> dict:
+def _run_liggghts(cfg, steps: int, workdir: str, ranks: int) -> dict:
+    """The timing of one LIGGGHTS run of the dam-break deck, without output, on ``ranks`` ranks."""
     from liggghts_inputs import sph_dambreak as L
 
+    return L.run(cfg, workdir, steps=steps, output=False, ranks=ranks)["timing"]
+
+
+def measure_liggghts(cfg, steps: int, workdir: str, ranks: int = 1) -> dict:
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    r = L.run(cfg, workdir, steps=steps, output=False)
+    tm = _run_liggghts(cfg, steps, workdir, ranks)
     total = time.perf_counter() - t0
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    tm = r["timing"]
     n = tm["atoms"]
     return {"code": "liggghts", "ranks": tm["ranks"], "particles": n, "steps": steps, "wall_s": tm["loop_s"],
             "process_wall_s": total,
@@ -90,9 +95,14 @@ def main():
     ap.add_argument("--steps", type=int, default=300, help="timed steps per run")
     ap.add_argument("--reps", type=int, default=3, help="repetitions per configuration (median reported)")
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="our OpenMP thread counts")
+    ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2],
+                    help="LIGGGHTS MPI rank counts (mpirun for more than one)")
+    ap.add_argument("--core", default=None, help="path of another sph_ext._core build to measure")
     ap.add_argument("--results-dir", default=str(RESULTS), help="folder of the results file")
     ap.add_argument("--label", default="", help="free text stored in the results")
     a = ap.parse_args()
+    if a.core:
+        preload_core(os.path.abspath(a.core))
 
     from sph_ext import _core
 
@@ -112,11 +122,11 @@ def main():
            "liggghts_note": "Debian LIGGGHTS 3.8.0 is built with MPI only (no OpenMP): one rank = one core",
            "config": to_dict(cfg), "runs": []}
     with tempfile.TemporaryDirectory(prefix="sph_vs_liggghts-") as tmp:
-        plan = [("liggghts", 1)] + [("ours", th) for th in a.threads]
+        plan = [("liggghts", rk) for rk in a.ranks] + [("ours", th) for th in a.threads]
         for rep in range(a.reps):          # interleaved, so that a load change hits every code alike
             for code, th in plan:
-                r = (measure_liggghts(cfg, a.steps, os.path.join(tmp, f"rep{rep}")) if code == "liggghts"
-                     else measure_ours(cfg, a.steps, th))
+                r = (measure_liggghts(cfg, a.steps, os.path.join(tmp, f"rep{rep}-ranks{th}"), ranks=th)
+                     if code == "liggghts" else measure_ours(cfg, a.steps, th))
                 r["rep"] = rep
                 r["load_average"] = os.getloadavg()
                 res["runs"].append(r)
@@ -134,15 +144,27 @@ def main():
                                    "median_phase_seconds": phases,
                                    "median_cpu_share": statistics.median(r["cpu_share"] for r in rr),
                                    "all_particle_steps_per_s": [r["particle_steps_per_s"] for r in rr]}
-    base = summary["liggghts_1"]["median_particle_steps_per_s"]
+    # ratios: ours with N threads against LIGGGHTS with N ranks (same core count), and against 1 rank
+    ratios = {}
+    if "liggghts_1" in summary:
+        base = summary["liggghts_1"]["median_particle_steps_per_s"]
+        for th in a.threads:
+            summary[f"ours_{th}"]["ratio_to_liggghts_1_rank"] = summary[f"ours_{th}"]["median_particle_steps_per_s"] / base
     for th in a.threads:
-        summary[f"ours_{th}"]["ratio_to_liggghts_1_rank"] = summary[f"ours_{th}"]["median_particle_steps_per_s"] / base
+        if f"liggghts_{th}" in summary:
+            r = summary[f"ours_{th}"]["median_particle_steps_per_s"] / summary[f"liggghts_{th}"]["median_particle_steps_per_s"]
+            summary[f"ours_{th}"]["ratio_to_liggghts_same_cores"] = r
+            ratios[f"{th}_cores"] = r
     res["summary"] = summary
+    res["ratio_ours_to_liggghts_per_core_count"] = ratios
     out = write_result("sph_vs_liggghts", res, results_dir=Path(a.results_dir))
     for k, sm in summary.items():
-        extra = f", ratio to LIGGGHTS {sm['ratio_to_liggghts_1_rank']:.2f}" if "ratio_to_liggghts_1_rank" in sm else ""
+        extra = "".join(f", {lab} {sm[key]:.2f}" for key, lab in (("ratio_to_liggghts_same_cores", "ratio to LIGGGHTS (same cores)"),
+                                                                  ("ratio_to_liggghts_1_rank", "to LIGGGHTS 1 rank")) if key in sm)
         print(f"median {k}: {sm['median_particle_steps_per_s']:.3e} particle-steps/s{extra} "
               f"(CPU share {sm['median_cpu_share']:.2f})")
+    for k, r in ratios.items():
+        print(f"ours / LIGGGHTS at {k.replace('_', ' ')}: {r:.2f}")
     print("load average before", res["load_average_before"], "after", res["load_average_after"])
     print("wrote", out)
 

@@ -204,16 +204,17 @@ def _read_dump(path: Path) -> dict:
 
 
 def run(cfg: DamBreakConfig, workdir: str | Path, steps: int | None = None, output: bool = True,
-        timeout_s: float = 1800.0) -> dict:
-    """Write the data file and the deck into ``workdir``, run LIGGGHTS (one rank) and read back
-    the history (same columns as our scene: time, front, column height), the initial and final
-    states and the timing."""
+        timeout_s: float = 1800.0, ranks: int = 1) -> dict:
+    """Write the data file and the deck into ``workdir``, run LIGGGHTS on ``ranks`` MPI ranks and
+    read back the history (same columns as our scene: time, front, column height), the initial
+    and final states and the timing."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     data, nf = data_file(cfg)
     (workdir / "dambreak.data").write_text(data)
     steps = cfg.n_steps if steps is None else int(steps)
-    log = run_deck(deck(cfg, steps, output), workdir, name="sph_dambreak", timeout_s=timeout_s)
+    log = run_deck(deck(cfg, steps, output), workdir, name="sph_dambreak", ranks=ranks,
+                   timeout_s=timeout_s)
     text = log.read_text(errors="replace")
     out = {"timing": _loop(text, steps), "n_fluid": nf, "workdir": str(workdir)}
     if not output:

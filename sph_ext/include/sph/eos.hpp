@@ -29,6 +29,18 @@ struct EOSParams {
     double K1 = 0.0, K2 = 0.0, K3 = 0.0;  // polynomial
 };
 
+// x^g: repeated squaring when g is a whole number in [1, 64] (e.g. the Tait gamma = 7: five
+// multiplications instead of a pow), std::pow otherwise; equal to std::pow up to round-off.
+inline double pow_whole(double x, double g) {
+    if (g >= 1.0 && g <= 64.0 && g == std::floor(g)) {
+        unsigned k = static_cast<unsigned>(g);
+        double r = 1.0, b = x;
+        while (true) { if (k & 1u) r *= b; k >>= 1; if (!k) break; b *= b; }
+        return r;
+    }
+    return std::pow(x, g);
+}
+
 struct LinearEOS {
     static double pressure(const EOSParams& q, double rho, double) { return q.p0 + q.c0 * q.c0 * (rho - q.rho0); }
     static double c2(const EOSParams& q, double, double) { return q.c0 * q.c0; }
@@ -37,9 +49,9 @@ struct LinearEOS {
 struct TaitEOS {
     static double pressure(const EOSParams& q, double rho, double) {
         const double B = q.rho0 * q.c0 * q.c0 / q.gamma;
-        return q.p0 + B * (std::pow(rho / q.rho0, q.gamma) - 1.0);
+        return q.p0 + B * (pow_whole(rho / q.rho0, q.gamma) - 1.0);
     }
-    static double c2(const EOSParams& q, double rho, double) { return q.c0 * q.c0 * std::pow(rho / q.rho0, q.gamma - 1.0); }
+    static double c2(const EOSParams& q, double rho, double) { return q.c0 * q.c0 * pow_whole(rho / q.rho0, q.gamma - 1.0); }
 };
 
 struct MieGruneisenEOS {

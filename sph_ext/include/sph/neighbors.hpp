@@ -93,23 +93,8 @@ template <int D> class CellList {
     // Call f(j, dx, r2) for every j != i with |x_i - x_j| < cutoff.
     template <class F> void for_each_neighbor(std::size_t i, F&& f) const {
         const double* xi = x_ + i * D;
-        const auto cc = cell_coords(xi);
-        long lo[D], hi[D];
-        for (int d = 0; d < D; ++d) {
-            if (nc_[d] <= 3) { lo[d] = 0; hi[d] = nc_[d] - 1; }           // visit every cell once
-            else if (box_.periodic[d]) { lo[d] = cc[d] - 1; hi[d] = cc[d] + 1; }
-            else { lo[d] = std::max(0L, cc[d] - 1); hi[d] = std::min(nc_[d] - 1, cc[d] + 1); }
-        }
         const double rc2 = rc_ * rc_;
-        long k[D];
-        for (int d = 0; d < D; ++d) k[d] = lo[d];
-        while (true) {
-            std::size_t c = 0;
-            for (int d = D - 1; d >= 0; --d) {
-                long kk = k[d];
-                if (kk < 0) kk += nc_[d]; else if (kk >= nc_[d]) kk -= nc_[d];
-                c = c * static_cast<std::size_t>(nc_[d]) + static_cast<std::size_t>(kk);
-            }
+        for_each_stencil_cell(xi, [&](std::size_t c) {
             for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
                 const std::size_t j = static_cast<std::size_t>(sorted_[s]);
                 if (j == i) continue;
@@ -117,30 +102,21 @@ template <int D> class CellList {
                 const double r2 = norm2(dx);
                 if (r2 < rc2) f(j, dx, r2);
             }
-            int d = 0;
-            while (d < D) { if (++k[d] <= hi[d]) break; k[d] = lo[d]; ++d; }
-            if (d == D) break;
-        }
+        });
     }
 
   private:
-    // Append to buf[cnt...] every j > i within the cutoff with keep(i, j, r2) and return the new
-    // count. The members of a cell are sorted by index, so those <= i are skipped by a binary search;
-    // the candidate loop has no branch (each candidate is written, the count advances when kept).
-    template <class Keep>
-    std::size_t collect_above(std::size_t i, Keep& keep, std::vector<std::int32_t>& buf, std::size_t cnt) const {
-        const double* xi = x_ + i * D;
+    // Call f(c) for each cell index c of the 3^D stencil around the cell of point xi (each cell
+    // once: an axis with at most 3 cells is walked whole; periodic axes wrap, open axes clip).
+    template <class F> void for_each_stencil_cell(const double* xi, F&& f) const {
         const auto cc = cell_coords(xi);
-        long lo[D], hi[D];
+        long lo[D], hi[D], k[D];
         for (int d = 0; d < D; ++d) {
             if (nc_[d] <= 3) { lo[d] = 0; hi[d] = nc_[d] - 1; }
             else if (box_.periodic[d]) { lo[d] = cc[d] - 1; hi[d] = cc[d] + 1; }
             else { lo[d] = std::max(0L, cc[d] - 1); hi[d] = std::min(nc_[d] - 1, cc[d] + 1); }
+            k[d] = lo[d];
         }
-        const double rc2 = rc_ * rc_;
-        long k[D];
-        for (int d = 0; d < D; ++d) k[d] = lo[d];
-        const std::int64_t ii = static_cast<std::int64_t>(i);
         while (true) {
             std::size_t c = 0;
             for (int d = D - 1; d >= 0; --d) {
@@ -148,6 +124,22 @@ template <int D> class CellList {
                 if (kk < 0) kk += nc_[d]; else if (kk >= nc_[d]) kk -= nc_[d];
                 c = c * static_cast<std::size_t>(nc_[d]) + static_cast<std::size_t>(kk);
             }
+            f(c);
+            int d = 0;
+            while (d < D) { if (++k[d] <= hi[d]) break; k[d] = lo[d]; ++d; }
+            if (d == D) break;
+        }
+    }
+
+    // Append to buf[cnt...] every j > i within the cutoff with keep(i, j, r2) and return the new
+    // count. The members of a cell are sorted by index, so those <= i are skipped by a binary search;
+    // the candidate loop has no branch (each candidate is written, the count advances when kept).
+    template <class Keep>
+    std::size_t collect_above(std::size_t i, Keep& keep, std::vector<std::int32_t>& buf, std::size_t cnt) const {
+        const double* xi = x_ + i * D;
+        const double rc2 = rc_ * rc_;
+        const std::int64_t ii = static_cast<std::int64_t>(i);
+        for_each_stencil_cell(xi, [&](std::size_t c) {
             const std::size_t s1 = cell_start_[c + 1];
             const std::size_t s0 = static_cast<std::size_t>(
                 std::upper_bound(sorted_.begin() + cell_start_[c], sorted_.begin() + s1, ii) - sorted_.begin());
@@ -159,10 +151,7 @@ template <int D> class CellList {
                 out[cnt] = static_cast<std::int32_t>(j);
                 cnt += static_cast<std::size_t>((r2 < rc2) & keep(i, j, r2));
             }
-            int d = 0;
-            while (d < D) { if (++k[d] <= hi[d]) break; k[d] = lo[d]; ++d; }
-            if (d == D) break;
-        }
+        });
         return cnt;
     }
 

@@ -251,6 +251,7 @@ template <int D> class Solver {
         wrap_periodic();
         for (auto& b : rigid) b.advance(dt);
         update_strength(false);
+        pressure_current_ = true;   // p and c of the J2 / JH-2 particles are those of this state
         time += dt;
         const auto t_int1 = std::chrono::steady_clock::now();
         compute_rates();
@@ -354,10 +355,12 @@ template <int D> class Solver {
         vol_.resize(n);
         #pragma omp parallel for schedule(static) if (s.n > kParallelMin)
         for (long long i = 0; i < static_cast<long long>(n); ++i) {
-            update_pressure(static_cast<std::size_t>(i));
+            if (!(pressure_current_ && strength_sets_pressure(materials[s.mat[i]].strength.kind)))
+                update_pressure(static_cast<std::size_t>(i));
             if (fused) stress_terms(static_cast<std::size_t>(i));
             vol_[i] = s.mass[i] / s.rho[i];
         }
+        pressure_current_ = false;
         lap(0);
         // 2. neighbours: half Verlet lists (each pair once, in the row of its smaller index)
         Box<D> box;
@@ -405,7 +408,8 @@ template <int D> class Solver {
         }
         lap(2);
         // 4. pass C: momentum and energy
-        std::vector<double> tl(static_cast<std::size_t>(nt) * nbody_ * 4, 0.0);
+        const std::size_t tls = thread_stride(static_cast<std::size_t>(nbody_) * 4);   // per-thread block of tl
+        std::vector<double> tl(static_cast<std::size_t>(nt) * tls, 0.0);
         if (P.mechanics && !fused) {
             if (cubic) pair_pass<CubicSpline<D>, PassMode::Frc>(fc, false); else pair_pass<WendlandC2<D>, PassMode::Frc>(fc, false);
             #pragma omp parallel for schedule(static) if (s.n > kParallelMin)
@@ -426,7 +430,8 @@ template <int D> class Solver {
             b.reset_forces();
             if (!P.mechanics) continue;
             double fx[D] = {}, tq[3] = {0, 0, 0}, fpow = 0.0, rpow = 0.0;
-            std::vector<double> cw(static_cast<std::size_t>(nt) * nbody_, 0.0);
+            const std::size_t cws = thread_stride(static_cast<std::size_t>(nbody_));
+            std::vector<double> cw(static_cast<std::size_t>(nt) * cws, 0.0);
             #pragma omp parallel if (s.n > kParallelMin)
             {
                 const int tid = thread_id();
@@ -451,7 +456,7 @@ template <int D> class Solver {
                     const double q = cr.ft * cr.slip;
                     lp += q;
                     lr += dot(F, vi);
-                    cw[static_cast<std::size_t>(tid) * nbody_ + s.body[i]] += dot(F, vi);
+                    cw[static_cast<std::size_t>(tid) * cws + s.body[i]] += dot(F, vi);
                     const Material& mi = materials[s.mat[i]];
                     if (P.heat && mi.thermal.cp > 0 && !s.T_fixed[i]) dT_[i] += b.heat_fraction * q / (s.mass[i] * mi.thermal.cp);
                 }
@@ -467,7 +472,7 @@ template <int D> class Solver {
             b.friction_power = fpow;
             rigid_power_new_[k] = rpow;
             for (int t = 0; t < nt; ++t)
-                for (int bb = 0; bb < nbody_; ++bb) tl[(static_cast<std::size_t>(t) * nbody_ + bb) * 4 + 0] += cw[static_cast<std::size_t>(t) * nbody_ + bb];
+                for (int bb = 0; bb < nbody_; ++bb) tl[static_cast<std::size_t>(t) * tls + bb * 4 + 0] += cw[static_cast<std::size_t>(t) * cws + bb];
         }
         // 6. powers per body; kinematic particles
         #pragma omp parallel if (s.n > kParallelMin)
@@ -476,7 +481,7 @@ template <int D> class Solver {
             #pragma omp for schedule(static)
             for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
                 const std::size_t i = static_cast<std::size_t>(ii);
-                double* t = &tl[(static_cast<std::size_t>(tid) * nbody_ + s.body[i]) * 4];
+                double* t = &tl[static_cast<std::size_t>(tid) * tls + s.body[i] * 4];
                 double gv = 0.0, av = 0.0;
                 for (int d = 0; d < D; ++d) { gv += P.gravity[d] * s.v[i * D + d]; av += a_[i * D + d] * s.v[i * D + d]; }
                 if (s.fixed[i] || !P.mechanics) {
@@ -491,7 +496,7 @@ template <int D> class Solver {
         }
         std::fill(pw_new_.begin(), pw_new_.end(), 0.0);
         for (int t = 0; t < nt; ++t)
-            for (int k = 0; k < nbody_ * 4; ++k) pw_new_[k] += tl[static_cast<std::size_t>(t) * nbody_ * 4 + k];
+            for (int k = 0; k < nbody_ * 4; ++k) pw_new_[k] += tl[static_cast<std::size_t>(t) * tls + k];
         lap(4);
     }
 
@@ -517,6 +522,9 @@ template <int D> class Solver {
         return 0;
 #endif
     }
+    // Stride of per-thread blocks of k doubles, padded so that two threads never write to one
+    // cache line (64 bytes): the per-particle += into adjacent blocks was false sharing.
+    static std::size_t thread_stride(std::size_t k) { return (k + 7) / 8 * 8 + 8; }
     void xsph_zero(std::size_t i) { for (int d = 0; d < D; ++d) xsph_[i * D + d] = 0.0; }
 
     // sigma_i / rho_i^2 and the artificial stress R_i of one particle (Gray, Monaghan & Swift 2001).
@@ -598,40 +606,43 @@ template <int D> class Solver {
                 double* sr2 = shh + m;
                 double* sw = sr2 + m;
                 double* sdw = sw + m;
-                // (a) separations of the row (gather), then kernel values of the row (no branches: vectorisable)
+                // (a) separations of the row (gather) with a branch-free compaction: only the listed
+                // pairs inside the kernel support (r < 2 h_ij; the rest are Verlet-skin pairs with W = 0)
+                // are kept, at scratch positions 0..ns-1, sel[t] = their place in the row
+                int ns = 0;
                 for (int k = 0; k < m; ++k) {
                     const std::size_t j = static_cast<std::size_t>(NB[q0 + k]);
                     const V dx = per ? cl_.separation(X + i * D, X + j * D) : xi - V::load(X + j * D);
-                    for (int d = 0; d < D; ++d) sdx[d * m + k] = dx[d];
-                    sr2[k] = norm2(dx);
-                    shh[k] = 0.5 * (hi + H[j]);
+                    const double r2 = norm2(dx), hij = 0.5 * (hi + H[j]);
+                    for (int d = 0; d < D; ++d) sdx[d * m + ns] = dx[d];
+                    sr2[ns] = r2;
+                    shh[ns] = hij;
+                    sel[ns] = k;
+                    ns += static_cast<int>(r2 < sup2 * hij * hij);
                 }
+                // (b) kernel values of the kept pairs (no branches: vectorisable)
                 if constexpr (MODE == PassMode::Frc) {
-                    for (int k = 0; k < m; ++k) { sw[k] = pw_[q0 + k]; sdw[k] = pdw_[q0 + k]; }
+                    for (int t = 0; t < ns; ++t) { sw[t] = pw_[q0 + sel[t]]; sdw[t] = pdw_[q0 + sel[t]]; }
                 } else {
                     #pragma omp simd
-                    for (int k = 0; k < m; ++k) {
-                        const double r2 = sr2[k], hij = shh[k];
-                        const bool in = r2 < sup2 * hij * hij;   // listed (skin) pairs outside the support get W = 0
+                    for (int t = 0; t < ns; ++t) {
+                        const double hij = shh[t];
                         const double ih = 1.0 / hij;
-                        const double r = std::sqrt(r2);
+                        const double r = std::sqrt(sr2[t]);
                         double fq, dfq;
-                        K::f_dfq(in ? r * ih : 0.0, fq, dfq);
+                        K::f_dfq(r * ih, fq, dfq);
                         const double sk = sig * ipow<D>(ih);
-                        sw[k] = in ? sk * fq : 0.0;
-                        sdw[k] = in ? sk * ih * ih * dfq : 0.0;   // (dW/dr)/r
+                        sw[t] = sk * fq;
+                        sdw[t] = sk * ih * ih * dfq;   // (dW/dr)/r
                     }
                     if constexpr (MODE == PassMode::Kin)
-                        for (int k = 0; k < m; ++k) { pw_[q0 + k] = sw[k]; pdw_[q0 + k] = sdw[k]; }
+                        for (int t = 0; t < ns; ++t) { pw_[q0 + sel[t]] = sw[t]; pdw_[q0 + sel[t]] = sdw[t]; }
                 }
-                int ns = 0;   // (b) the entries with a non-zero kernel (branch-free compaction)
-                for (int k = 0; k < m; ++k) { sel[ns] = k; ns += (sw[k] != 0.0 || sdw[k] != 0.0); }
                 // (c) pair terms
                 for (int t = 0; t < ns; ++t) {
-                    const int k = sel[t];
-                    const std::size_t j = static_cast<std::size_t>(NB[q0 + k]);
-                    V dx; for (int d = 0; d < D; ++d) dx[d] = sdx[d * m + k];
-                    const double r2 = sr2[k], hij = shh[k], wv = sw[k], dwr = sdw[k];
+                    const std::size_t j = static_cast<std::size_t>(NB[q0 + sel[t]]);
+                    V dx; for (int d = 0; d < D; ++d) dx[d] = sdx[d * m + t];
+                    const double r2 = sr2[t], hij = shh[t], wv = sw[t], dwr = sdw[t];
                     const V g = dx * dwr;
                     const V vij = vi - V::load(Vv + j * D);
                     const double vg = dot(vij, g);
@@ -792,11 +803,15 @@ template <int D> class Solver {
             for (int k = 0; k < D * D; ++k) s.S[i * D * D + k] = 0.0;
     }
 
+    // The strength kinds whose return mapping (update_strength) evaluates p and c first.
+    static bool strength_sets_pressure(StrengthKind k) { return k == StrengthKind::J2 || k == StrengthKind::JH2; }
+
     // Return mapping of every particle; commit=true also records plastic strain, damage and heat.
     void update_strength(bool commit) {
         const std::size_t n = s.n;
         const int nt = num_threads();
-        std::vector<double> wp(static_cast<std::size_t>(nt) * nbody_, 0.0);
+        const std::size_t wps = thread_stride(static_cast<std::size_t>(nbody_));
+        std::vector<double> wp(static_cast<std::size_t>(nt) * wps, 0.0);
         #pragma omp parallel if (s.n > kParallelMin)
         {
             const int tid = thread_id();
@@ -817,7 +832,7 @@ template <int D> class Solver {
                     s.damage[i] = std::min(1.0, s.damage[i] + r.dD);   // damage never heals
                     s.p[i] = std::max(s.p[i], tensile_limit(mt.strength, s.damage[i], mt.p_min));
                     const double wmass = r.wp / s.rho[i];              // plastic work per unit mass
-                    wp[static_cast<std::size_t>(tid) * nbody_ + s.body[i]] += s.mass[i] * wmass;
+                    wp[static_cast<std::size_t>(tid) * wps + s.body[i]] += s.mass[i] * wmass;
                     if (params.heat && mt.thermal.cp > 0 && !s.T_fixed[i])
                         s.T[i] += mt.thermal.plastic_heat * wmass / mt.thermal.cp;
                 }
@@ -825,7 +840,7 @@ template <int D> class Solver {
         }
         if (commit)
             for (int t = 0; t < nt; ++t)
-                for (int b = 0; b < nbody_; ++b) acc_[b].plastic_work += wp[static_cast<std::size_t>(t) * nbody_ + b];
+                for (int b = 0; b < nbody_; ++b) acc_[b].plastic_work += wp[static_cast<std::size_t>(t) * wps + b];
     }
 
     void wrap_periodic() {
@@ -903,6 +918,7 @@ template <int D> class Solver {
     }
 
     bool initialized_ = false;
+    bool pressure_current_ = false;   // set between update_strength(false) and the next compute_rates
     int nbody_ = 1;
     std::vector<double> a_, drho_, de_, dS_, dT_, xsph_, R_, Aover_, muv_, eav_, hfac_;
     std::vector<double> vh_, rhoh_, eh_, Sh_, Th_;

@@ -59,6 +59,7 @@ inline double jh2_strength(const StrengthParams& q, double p, double Dm, double 
     const double Ps = p / q.P_HEL, Ts = q.T / q.P_HEL;
     const double rate = q.C != 0.0 ? 1.0 + q.C * std::log(std::max(eps_rate / q.eps0, 1.0)) : 1.0;
     const double si = (Ps + Ts > 0.0) ? q.A * std::pow(Ps + Ts, q.N) * rate : 0.0;
+    if (Dm == 0.0) return std::max(si, 0.0) * q.sigma_hel();   // intact: the fractured strength drops out exactly
     const double sf = (Ps > 0.0) ? std::min(q.B * std::pow(Ps, q.M) * rate, q.SFMAX) : 0.0;
     const double s = si - Dm * (si - sf);
     return std::max(s, 0.0) * q.sigma_hel();
@@ -66,7 +67,7 @@ inline double jh2_strength(const StrengthParams& q, double p, double Dm, double 
 
 inline double jh2_fracture_strain(const StrengthParams& q, double p) {
     const double x = (p + q.T) / q.P_HEL;
-    return std::max(x > 0.0 ? q.D1 * std::pow(x, q.D2) : 0.0, q.EFMIN);
+    return std::max(x > 0.0 ? q.D1 * (q.D2 == 1.0 ? x : std::pow(x, q.D2)) : 0.0, q.EFMIN);
 }
 
 // Result of a return mapping.
