@@ -27,15 +27,23 @@ def relative_changes(outcomes, quantities: Mapping[str, Quantity]) -> list[dict]
         for name, q in quantities.items():
             r, v = q(ref), q(m)
             change[name] = abs(v / r - 1.0) if r != 0 else math.nan
+        n, steps = m.get("n_particles"), m.get("steps")
         rows.append({"name": o.spec.name, "wall_s": m.get("engine_wall_s", o.wall_time_s),
-                     "particles": m.get("n_particles"), "change": change})
+                     "particles": n, "particle_steps": n * steps if n and steps else None,
+                     "change": change})
     return rows
 
 
+XLABELS = {"wall_s": "wall time of the run (s)", "particles": "particles",
+           "particle_steps": "particles x time steps (cost without the machine's load)"}
+
+
 def chart(page, rows: list[dict], slug: str, caption: str, x: str = "wall_s") -> None:
-    """Wall time (or particle count, ``x="particles"``) against the change in %, log x.
+    """Cost (``x``: wall time, particle count or particle-steps) against the change in %, log x.
 
     One marker per quantity, one point per run; the reference's x is the dashed line.
+    Wall times measured on a shared machine mix in the load of other jobs; particle-steps
+    are the machine-independent cost of an explicit DEM or SPH run.
     """
     import matplotlib
 
@@ -56,7 +64,7 @@ def chart(page, rows: list[dict], slug: str, caption: str, x: str = "wall_s") ->
                         textcoords="offset points", fontsize=8)
     ax.axvline(rows[0][x], color="k", lw=0.8, ls="--", label=f"reference ({rows[0]['name']})")
     ax.set_xscale("log")
-    ax.set_xlabel("wall time of the run (s)" if x == "wall_s" else "particles")
+    ax.set_xlabel(XLABELS[x])
     ax.set_ylabel("change against the reference (%)")
     ax.legend(fontsize=7)
     page.figure(fig, slug, caption)

@@ -102,9 +102,13 @@ def report(cfg: IndentationFidelityConfig, outcomes, page) -> None:
                 "delaminated (µm)", "mode"], rows, csv_name="fidelity.csv")
     chart(page, changes, "speed_accuracy", "Wall time against the change of each result "
           "(relative to the reference run), one point per reduction and result.")
+    chart(page, changes, "cost_accuracy", "Particles x time steps (the cost of a run, "
+          "independent of the machine's load) against the change of each result.",
+          x="particle_steps")
     chart(page, changes, "particles_accuracy", "Particle count against the change of each "
           "result.", x="particles")
     page.metrics["fidelity"] = {c["name"]: {"wall_s": c["wall_s"], "particles": c["particles"],
+                                            "particle_steps": c["particle_steps"],
                                             **{f"{k}_change": v for k, v in c["change"].items()}}
                                 for c in changes}
 

@@ -149,7 +149,9 @@ def test_ch7_fidelity_quick_counts_and_report(tmp_path):
             m["max_force_N"] / (2 * m["radius_m"]))
         assert m["max_force_N"] > 0
     page = tmp_path / "p" / "ch7-fidelity"
-    assert (page / "speed_accuracy.png").is_file() and (page / "particles_accuracy.png").is_file()
+    for chart in ("speed_accuracy", "particles_accuracy", "cost_accuracy"):
+        assert (page / f"{chart}.png").is_file()
     fid = json.loads((page / "metrics.json").read_text())["fidelity"]
+    assert fid["r10"]["particle_steps"] == r10["n_particles"] * r10["steps"]
     assert fid["reference"]["force/thickness_change"] == 0.0
     assert fid["r10"]["force/thickness_change"] > 0.0
