@@ -16,9 +16,13 @@ quasi-static run on one core here, and the source model's 10^5 particles about
 40 h.  ``ch7-fidelity`` measures what the 5 µm particles, the density scaling and
 a cut-down window change.
 
-The quick fidelity is a 300 x 150 µm model with 5 µm particles, density
-scaling x100 and indenters scaled to it: it runs the whole pipeline in a
-minute, it is not the SPEC result.
+The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
+the 5 µm particles (10 µm ones raise the indentation force per unit thickness
+by 50 %) and the calibrated material, takes the density scaling x100 (force
+within 4 % of x10 at a fifth of the cost) and a 300 x 150 µm window with
+indenters scaled to it (a cut-down window shifts the force by ~10 % but halves
+the cracked and densified areas, which spread over the whole model width): it
+runs the whole pipeline in under a minute and is not the SPEC result.
 """
 from __future__ import annotations
 
@@ -150,7 +154,7 @@ STUDY = Study(
     execute=execute,
     report=report,
     quick={"scene": {"width_m": 300e-6, "top_coat_thickness_m": 100e-6,
-                     "substrate_thickness_m": 50e-6, "radius_m": 5e-6, "params": "",
+                     "substrate_thickness_m": 50e-6, "radius_m": 5e-6, "params": "tbc",
                      "max_depth_m": 10e-6, "mass_scale": 100.0, "samples": 100},
            "quasistatic_radii_m": (100e-6, 25e-6),
            "impacts": ((10e-6, 20.0), (10e-6, 300.0), (50e-6, 10.0))},
