@@ -107,10 +107,35 @@ def report(cfg: IndentationFidelityConfig, outcomes, page) -> None:
           x="particle_steps")
     chart(page, changes, "particles_accuracy", "Particle count against the change of each "
           "result.", x="particles")
+    _size_series(outcomes, page)
     page.metrics["fidelity"] = {c["name"]: {"wall_s": c["wall_s"], "particles": c["particles"],
                                             "particle_steps": c["particle_steps"],
                                             **{f"{k}_change": v for k, v in c["change"].items()}}
                                 for c in changes}
+
+
+def _size_series(outcomes, page) -> None:
+    """The window runs at three particle sizes: is the force converging as R halves?"""
+    runs = sorted((o for o in outcomes if o.spec.name.startswith("window")),
+                  key=lambda o: -o.metrics["radius_m"])
+    if len(runs) < 2:
+        return
+    f = [o.metrics["force_per_thickness_N_per_m"] for o in runs]
+    steps = [100 * (b / a - 1) for a, b in zip(f, f[1:])]
+    page.table("Particle-size series in the window (each row against the coarser one above it)",
+               ["run", "particle radius (µm)", "particles", "force/thickness (kN/m)",
+                "change (%)", "cracked area (µm²)"],
+               [[o.spec.name, o.metrics["radius_m"] * 1e6, o.metrics["n_particles"], v / 1e3,
+                 "" if k == 0 else steps[k - 1], o.metrics["cracked_area_m2"] * 1e12]
+                for k, (o, v) in enumerate(zip(runs, f))], csv_name="size_series.csv")
+    if len(steps) >= 2:
+        trend = ("shrinks: the force converges as the particles get finer" if
+                 abs(steps[-1]) < abs(steps[-2]) else
+                 "does not shrink: the force is not converged in particle size, and the "
+                 "finest affordable model sets it only to within the last change")
+        page.text(f"Halving the particle radius changed the force per unit thickness by "
+                  f"{', then '.join(f'{c:+.0f} %' for c in steps)}; the change {trend}.")
+    page.metrics["size_series_force_changes_percent"] = steps
 
 
 STUDY = Study(

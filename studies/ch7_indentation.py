@@ -14,7 +14,10 @@ substrate) with 5 µm particles (about 10^4) and density scaling x10, chosen fro
 ``ch7-fidelity`` (``make ch7-fidelity``): 2.5 µm particles would take about 4 h a
 quasi-static run on one core here, and the source model's 10^5 particles about
 40 h.  ``ch7-fidelity`` measures what the 5 µm particles, the density scaling and
-a cut-down window change.
+a cut-down window change; its particle-size series (in a 400 µm window: 10, 5,
+2.5 µm) shows the indentation force is *not* converged in particle size (−16 %,
+then −46 % per halving of the radius), so the full-fidelity forces carry that
+uncertainty.
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
