@@ -142,6 +142,16 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
+    modes = {o.metrics["mode"] for o in outcomes}
+    if len(outcomes) > 1 and len(modes) == 1:
+        deep = np.mean([o.metrics["max_crack_depth_m"] for o in outcomes])
+        page.note(f"Every run is classified mode {modes.pop()}: the set does not separate the "
+                  f"three damage modes.  Cracks reach {deep * 1e6:.0f} µm below the surface on "
+                  f"average (the top coat is {cfg.scene.top_coat_thickness_m * 1e6:.0f} µm).  "
+                  "The likely cause, not yet tested: the bonds inside the columns carry the "
+                  "calibrated coating strength (tensile 22 MPa, a value of the whole coating "
+                  "with its intercolumnar gaps, which this model resolves explicitly), so the "
+                  "columns are weakened twice and every contact cracks the full thickness.")
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
                 "crack depth (µm)", "densified area (µm²)", "broken interface bonds",
