@@ -155,3 +155,22 @@ def test_ch7_fidelity_quick_counts_and_report(tmp_path):
     assert fid["r10"]["particle_steps"] == r10["n_particles"] * r10["steps"]
     assert fid["reference"]["force/thickness_change"] == 0.0
     assert fid["r10"]["force/thickness_change"] > 0.0
+
+
+@pytest.mark.yade
+def test_column_strength_factor_scales_only_the_column_bonds():
+    from yade import O
+
+    from yade_scripts.indentation import COATING, INTERFACE, build
+
+    def adhesions(factor):
+        sc = build(quick_config(params="tbc", column_strength_factor=factor))
+        out = {}
+        for (a, b), cls in sc["bond_class"].items():
+            it = O.interactions[a, b]
+            out.setdefault(cls, []).append(it.phys.normalAdhesion / it.phys.kn)  # a stretch, m
+        return {k: np.mean(v) for k, v in out.items()}
+
+    one, three = adhesions(1.0), adhesions(3.0)
+    assert three[COATING] == pytest.approx(3.0 * one[COATING], rel=1e-12)
+    assert three[INTERFACE] == pytest.approx(one[INTERFACE], rel=1e-12)

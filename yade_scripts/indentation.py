@@ -62,6 +62,9 @@ class IndentationConfig(Config):
                                               gt=0.0)
     substrate_strength_factor: float = param(100.0, doc="substrate bond strength / coating's",
                                              gt=0.0)
+    column_strength_factor: float = param(
+        1.0, doc="bond strength inside the columns / the calibrated coating's (1: the calibrated "
+        "value, which is that of the whole coating with its gaps)", gt=0.0)
     interface_strength_factor: float = param(0.5, doc="interface bond strength / coating's",
                                              gt=0.0)
     damping: float = param(0.1, doc="YADE local damping", ge=0.0, lt=1.0)
@@ -208,6 +211,8 @@ def build(cfg: IndentationConfig) -> dict[str, object]:
             weaken_bond(it.phys, mat_cfg.law, cfg.interface_strength_factor)
         else:
             cls = COATING
+            if cfg.column_strength_factor != 1.0:
+                weaken_bond(it.phys, mat_cfg.law, cfg.column_strength_factor)
         key = (it.id1, it.id2)
         bond_class[key] = cls
         p1, p2 = O.bodies[it.id1].state.pos, O.bodies[it.id2].state.pos
