@@ -39,17 +39,22 @@ def test_halving_the_rate_moves_the_mean_peak_less_than_2_percent(mode):
     """Calibrated material, mean over the three packings of the calibration.
 
     A single 270-particle specimen's compressive peak follows its failure path: at the
-    start point of the optimisation, seed 1 moved +6.6 % on halving the rate, at the
-    calibrated point +1.9 % (calibration/README.md).  The criterion is applied to the
-    mean over the packings, the quantity the calibration reports.
+    start point of the optimisation, seed 1 moved +6.6 % on halving the rate.  The
+    criterion is applied to the mean over the packings, the quantity the calibration
+    reports.  At the calibrated point of 2026-12-13 the compression case FAILS
+    (504.5 -> 530.9 MPa, +5.2 %; 20,000 and 40,000 steps give 495.7 and 510.9 MPa: scatter
+    of ±3 % without a trend, calibration/README.md §4); tension passes.
     """
     import numpy as np
 
     from calibration import load_params
     from yade_scripts.uniaxial_driver import UniaxialConfig, run_uniaxial
 
+    from calibration.harness import CalibrationConfig
+
     mat = load_params("tbc").material
-    n0 = 5000 if mode == "compression" else 4000
+    cal = CalibrationConfig()  # the loading rates the calibration itself uses
+    n0 = cal.steps_compression if mode == "compression" else cal.steps_tension
     means = []
     for n in (n0, 2 * n0):
         means.append(np.mean([run_uniaxial(UniaxialConfig(
