@@ -174,3 +174,22 @@ def test_column_strength_factor_scales_only_the_column_bonds():
     one, three = adhesions(1.0), adhesions(3.0)
     assert three[COATING] == pytest.approx(3.0 * one[COATING], rel=1e-12)
     assert three[INTERFACE] == pytest.approx(one[INTERFACE], rel=1e-12)
+
+
+def test_a_changed_image_is_a_new_run(tmp_path):
+    import cv2
+
+    from tbcrun import RunSpec
+
+    path = tmp_path / "micro.png"
+    img = np.zeros((40, 60), np.uint8)
+    img[:, ::6] = 255
+    cv2.imwrite(str(path), img)
+    spec = lambda: RunSpec("r", IndentationConfig(image=str(path), pixel_size_m=1e-6))  # noqa: E731
+    first = spec().run_id
+    assert spec().run_id == first
+    img[:, 1::6] = 255
+    cv2.imwrite(str(path), img)
+    assert spec().run_id != first
+    with pytest.raises(ConfigError, match="cannot read"):
+        RunSpec("r", IndentationConfig(image=str(tmp_path / "none.png"), pixel_size_m=1e-6)).run_id

@@ -88,10 +88,19 @@ class IndentationConfig(Config):
                                        gt=0.0, lt=1.0)
 
     def inputs(self) -> dict:
-        """The calibrated material this scene reads (part of the run's identity)."""
+        """The calibrated material and the image this scene reads (part of the run's identity)."""
+        import hashlib
+
         from calibration import params_input
 
-        return params_input(self.params)
+        out = params_input(self.params)
+        if self.image:
+            try:
+                out[f"image:{self.image}"] = hashlib.sha256(Path(self.image).read_bytes()).hexdigest()
+            except OSError as exc:
+                raise ConfigError(f"IndentationConfig.image = {self.image!r}: cannot read it "
+                                  f"({exc.strerror})") from None
+        return out
 
     def validate(self) -> None:
         if self.image and self.pixel_size_m <= 0.0:
