@@ -8,6 +8,8 @@ units) and writing a ParaView ``.pvd``/VTU series under ``outdir/vtu``.
 * :mod:`sph_scenes.impact`        §4 alumina sphere on an alumina coating (MG + JH-2)
 * :mod:`sph_scenes.cutting_heat`  §6 rigid diamond wedge cutting a columnar zirconia coating, with heat
 * :mod:`sph_scenes.awj`           §5 water + alumina abrasive jet on a zirconia layer
+* :mod:`sph_scenes.dambreak`      verification: the Martin & Moyce dam break, also run in
+  LIGGGHTS's SPH from the same configuration (``liggghts_inputs/sph_dambreak.py``)
 """
 
 
