@@ -68,7 +68,8 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
                                                "xz_deepest_m", "radii_m", "sigma_1_Pa", "phi0",
                                                "phi_deepest", "grid_x_m", "grid_z_m", "label")})
     keys = ("n_particles", "bonds", "interface_bonds", "broken_interface_bonds",
-            "delaminated_length_m", "max_crack_depth_m", "densified_area_m2", "cracked_area_m2",
+            "delaminated_length_m", "longest_debond_m", "max_crack_depth_m",
+            "densified_area_m2", "cracked_area_m2",
             "max_depth_m", "max_force_N", "column_fraction_image", "dt_s", "steps",
             "engine_wall_s", "mode")
     cr = out["cracks"]
@@ -140,6 +141,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],
              o.metrics["max_crack_depth_m"] * 1e6, o.metrics["densified_area_m2"] * 1e12,
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
+             o.metrics["longest_debond_m"] * 1e6 if "longest_debond_m" in o.metrics else "",
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
     modes = {o.metrics["mode"] for o in outcomes}
@@ -155,7 +157,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
                 "crack depth (µm)", "densified area (µm²)", "broken interface bonds",
-                "delaminated (µm)", "mode", "wall (s)"], rows, csv_name="runs.csv")
+                "delaminated: broken fraction x width (µm)", "longest debond (µm)", "mode",
+                "wall (s)"], rows, csv_name="runs.csv")
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 
 

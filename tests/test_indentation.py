@@ -66,6 +66,10 @@ def test_quick_indentation_records_every_crack(tmp_path):
     assert out["max_force_N"] > 0
     assert 0 <= out["broken_interface_bonds"] <= out["interface_bonds"]
     assert out["mode"] in ("I", "II", "III")
+    # the longest debond: at least one bond spacing once a bond broke, at most the width
+    spacing = 300e-6 / out["interface_bonds"]
+    if out["broken_interface_bonds"]:
+        assert 0.5 * spacing < out["longest_debond_m"] <= 300e-6 + 2 * spacing
     # ParaView files: the deepest frame has a field per particle, the cracks one per crack
     import meshio
 
@@ -193,3 +197,18 @@ def test_a_changed_image_is_a_new_run(tmp_path):
     assert spec().run_id != first
     with pytest.raises(ConfigError, match="cannot read"):
         RunSpec("r", IndentationConfig(image=str(tmp_path / "none.png"), pixel_size_m=1e-6)).run_id
+
+
+def test_longest_debond_is_the_longest_contiguous_run():
+    from yade_scripts.indentation import longest_debond_m
+
+    x = np.arange(10.0) * 2e-6          # bonds every 2 µm, given out of order
+    rng = np.random.default_rng(0)
+    order = rng.permutation(10)
+    broken = np.zeros(10, bool)
+    broken[[2, 3, 4, 7]] = True
+    # bonds 2-4: from 4 to 8 µm plus one spacing = 6 µm; the single bond 7 counts 2 µm
+    assert longest_debond_m(x[order], broken[order]) == pytest.approx(6e-6)
+    assert longest_debond_m(x, np.zeros(10, bool)) == 0.0
+    every_other = np.arange(10) % 2 == 0
+    assert longest_debond_m(x, every_other) == pytest.approx(2e-6)  # scattered: one spacing

@@ -20,8 +20,8 @@ rotations; spheres keep their 3D mass and inertia):
 Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
 particle at the deepest point, local area fraction before and at the deepest
-point (densification), interface damage (broken interface bonds, delaminated
-length), the damage mode (rule in :func:`damage_mode`) and ParaView files
+point (densification), interface damage (broken interface bonds, their fraction
+times the width as ``delaminated_length_m``, the longest contiguous debond), the damage mode (rule in :func:`damage_mode`) and ParaView files
 (:func:`write_paraview`).
 
 Open in a session: ``bin/yade yade_scripts/indentation.py`` (quick-sized scene).
@@ -147,6 +147,32 @@ def area_fraction_grid(xz_m: np.ndarray, r_m: np.ndarray, x_edges: np.ndarray,
     h, _, _ = np.histogram2d(xz_m[:, 0], xz_m[:, 1], bins=[x_edges, z_edges],
                              weights=math.pi * r_m**2)
     return h / (np.diff(x_edges)[:, None] * np.diff(z_edges)[None, :])
+
+
+def longest_debond_m(bond_x_m: np.ndarray, broken: np.ndarray) -> float:
+    """Longest contiguous debond along the interface [m].
+
+    ``bond_x_m``: x of every interface bond (initial midpoints), ``broken``: which are
+    broken.  The bonds are ordered by x; the longest run of consecutive broken bonds
+    spans from its first to its last bond plus one mean bond spacing (so one broken bond
+    counts one spacing).  Scattered single failures far apart stay short, unlike the
+    broken fraction times the width (``delaminated_length_m``).
+    """
+    x = np.asarray(bond_x_m, float)
+    b = np.asarray(broken, bool)
+    if len(x) == 0 or not b.any():
+        return 0.0
+    order = np.argsort(x)
+    x, b = x[order], b[order]
+    spacing = (x[-1] - x[0]) / max(len(x) - 1, 1)
+    best, start = 0.0, None
+    for k in range(len(x) + 1):
+        if k < len(x) and b[k]:
+            start = k if start is None else start
+        elif start is not None:
+            best = max(best, x[k - 1] - x[start] + spacing)
+            start = None
+    return float(best)
 
 
 def damage_mode(max_crack_depth_m: float, coat_m: float, densified_area_m2: float,
@@ -379,6 +405,15 @@ def _run(cfg: IndentationConfig, workdir: Path,
         h, _, _ = np.histogram2d(coat_cracks[:, 0], coat_cracks[:, 1], bins=[xe, ze])
         cracked_cells = int((h > 0).sum())
     delaminated = broken_int * cfg.width_m / max(n_int, 1)
+    itf_keys = [k for k, c in scene["bond_class"].items() if c == INTERFACE]
+    itf_xz = np.array([scene["bond_pos0"][k] for k in itf_keys]).reshape(-1, 2)
+    itf_broken = np.zeros(len(itf_keys), bool)
+    if broken_int and len(itf_keys):
+        from scipy.spatial import cKDTree
+
+        _, hit = cKDTree(itf_xz).query(cracks[cracks[:, 2] == INTERFACE][:, :2])
+        itf_broken[hit] = True
+    debond = longest_debond_m(itf_xz[:, 0], itf_broken)
     out = {k: np.asarray(v) for k, v in rec.items()}
     out.update({
         "cracks": cracks, "xz0_m": xz0, "xz_deepest_m": xz_deep, "radii_m": rad,
@@ -386,7 +421,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "grid_x_m": xe, "grid_z_m": ze, "label": scene["label"],
         "n_particles": len(ids), "bonds": len(scene["bond_class"]),
         "interface_bonds": n_int, "broken_interface_bonds": broken_int,
-        "delaminated_length_m": delaminated, "max_crack_depth_m": max_crack_depth,
+        "delaminated_length_m": delaminated, "longest_debond_m": debond,
+        "max_crack_depth_m": max_crack_depth,
         "densified_area_m2": float(dens.sum() * cell * cell),
         "cracked_area_m2": float(cracked_cells * cell * cell),
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
