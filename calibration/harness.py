@@ -269,37 +269,25 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
         opt.update(r)
     final = m
     # ---------------------------------------------------------------- verification
-    specs = [bend_spec(cfg, final, s) for s in cfg.seeds]
-    s1 = cfg.seeds[0]
-    if cfg.rate_check:
-        specs += [compression_spec(cfg, final, s1, 2.0, "-halfrate"),
-                  tension_spec(cfg, final, s1, 2.0, "-halfrate"),
-                  bend_spec(cfg, final, s1, 2.0, "-halfrate")]
-    coarse = replace(final, radius_m=cfg.coarse_radius_m)
-    if cfg.size_check:
-        specs += [compression_spec(cfg, coarse, s1, tag="-coarse"),
-                  tension_spec(cfg, coarse, s1, tag="-coarse"),
-                  bend_spec(cfg, coarse, s1, tag="-coarse")]
-    ver = runner.run(specs)
-    n = len(cfg.seeds)
-    bends = ver[:n]
-    rest = ver[n:]
-    comp = runner.run([compression_spec(cfg, final, s) for s in cfg.seeds])
-    tens = runner.run([tension_spec(cfg, final, s) for s in cfg.seeds])
+    ver = verification_specs(cfg, final)
+    half, coarse = ver["halfrate"], ver["coarse"]
+    res = dict(zip([sp.run_id for sp in ver["all"]], runner.run(ver["all"])))
+    bends = [res[sp.run_id] for sp in ver["bend"]]
+    comp = runner.run(ver["compression"])
+    tens = runner.run(ver["tension"])
     props = uniaxial_properties(comp, tens)
     props["toughness_Pa_sqrt_m"] = mean_sd([b["toughness_Pa_sqrt_m"] for b in bends])
     rate = {}
-    if cfg.rate_check:
-        hc, ht, hb = rest[:3]
-        rest = rest[3:]
+    if half:
         rate = {
-            "compression": (comp[0]["peak_stress_Pa"], hc["peak_stress_Pa"]),
-            "tension": (tens[0]["peak_stress_Pa"], ht["peak_stress_Pa"]),
-            "bend": (bends[0]["peak_load_N"], hb["peak_load_N"]),
+            "compression": (comp[0]["peak_stress_Pa"],
+                            res[half["compression"].run_id]["peak_stress_Pa"]),
+            "tension": (tens[0]["peak_stress_Pa"], res[half["tension"].run_id]["peak_stress_Pa"]),
+            "bend": (bends[0]["peak_load_N"], res[half["bend"].run_id]["peak_load_N"]),
         }
     size = {}
-    if cfg.size_check:
-        cc, ct, cb = rest[:3]
+    if coarse:
+        cc, ct, cb = (res[coarse[k].run_id] for k in ("compression", "tension", "bend"))
         size = {"radius_m": (final.radius_m, cfg.coarse_radius_m),
                 "young_Pa": (comp[0]["young_Pa"], cc["young_Pa"]),
                 "poisson": (comp[0]["poisson"], cc["poisson"]),
@@ -347,12 +335,9 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
                    "wall_time_s") or 0.0) for sp in _all_specs(cfg, history, final)),
                "evaluations_computed": runner.computed, "evaluations_reused": runner.reused,
                "study": cfg.study, "results_root": str(results_root),
-               "final_specs": {"compression": [s.run_id for s in
-                                               [compression_spec(cfg, final, x) for x in cfg.seeds]],
-                               "tension": [s.run_id for s in
-                                           [tension_spec(cfg, final, x) for x in cfg.seeds]],
-                               "bend": [s.run_id for s in
-                                        [bend_spec(cfg, final, x) for x in cfg.seeds]]}}
+               "final_specs": {**{k: [sp.run_id for sp in ver[k]]
+                                  for k in ("compression", "tension", "bend")},
+                               "halfrate": {k: sp.run_id for k, sp in half.items()}}}
     Path(results_root, cfg.study).mkdir(parents=True, exist_ok=True)
     Path(results_root, cfg.study, "summary.json").write_text(
         json.dumps(summary, indent=2, default=float))
@@ -362,6 +347,32 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
     print(f"[{cfg.study}] done in {wall:.0f} s: {ppath}, report {summary['report']}",
           file=stream, flush=True)
     return summary
+
+
+def verification_specs(cfg: CalibrationConfig, final: MaterialConfig) -> dict[str, Any]:
+    """The runs at the calibrated point ``final``.
+
+    ``compression``, ``tension``, ``bend``: one per packing seed; ``halfrate`` and
+    ``coarse``: {test: spec} on the first seed (empty when the check is off); ``all``:
+    the bends and both checks, the batch run after the optimisation.
+    """
+    s1 = cfg.seeds[0]
+    out: dict[str, Any] = {
+        "compression": [compression_spec(cfg, final, s) for s in cfg.seeds],
+        "tension": [tension_spec(cfg, final, s) for s in cfg.seeds],
+        "bend": [bend_spec(cfg, final, s) for s in cfg.seeds],
+        "halfrate": {}, "coarse": {}}
+    if cfg.rate_check:
+        out["halfrate"] = {"compression": compression_spec(cfg, final, s1, 2.0, "-halfrate"),
+                           "tension": tension_spec(cfg, final, s1, 2.0, "-halfrate"),
+                           "bend": bend_spec(cfg, final, s1, 2.0, "-halfrate")}
+    if cfg.size_check:
+        coarse = replace(final, radius_m=cfg.coarse_radius_m)
+        out["coarse"] = {"compression": compression_spec(cfg, coarse, s1, tag="-coarse"),
+                         "tension": tension_spec(cfg, coarse, s1, tag="-coarse"),
+                         "bend": bend_spec(cfg, coarse, s1, tag="-coarse")}
+    out["all"] = out["bend"] + list(out["halfrate"].values()) + list(out["coarse"].values())
+    return out
 
 
 def _all_specs(cfg: CalibrationConfig, history: list[dict[str, Any]],
@@ -375,18 +386,7 @@ def _all_specs(cfg: CalibrationConfig, history: list[dict[str, Any]],
         for s in cfg.seeds:
             for sp in (compression_spec(cfg, m, s), tension_spec(cfg, m, s)):
                 specs[sp.run_id] = sp
-    s1 = cfg.seeds[0]
-    extra = [bend_spec(cfg, final, s) for s in cfg.seeds]
-    if cfg.rate_check:
-        extra += [compression_spec(cfg, final, s1, 2.0, "-halfrate"),
-                  tension_spec(cfg, final, s1, 2.0, "-halfrate"),
-                  bend_spec(cfg, final, s1, 2.0, "-halfrate")]
-    if cfg.size_check:
-        coarse = replace(final, radius_m=cfg.coarse_radius_m)
-        extra += [compression_spec(cfg, coarse, s1, tag="-coarse"),
-                  tension_spec(cfg, coarse, s1, tag="-coarse"),
-                  bend_spec(cfg, coarse, s1, tag="-coarse")]
-    for sp in extra:
+    for sp in verification_specs(cfg, final)["all"]:
         specs[sp.run_id] = sp
     return list(specs.values())
 

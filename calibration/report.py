@@ -183,15 +183,9 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
             page.fail("a peak moved by 2 % or more when the loading rate was halved")
         page.metrics["rate_check_ok"] = bool(ok)
         fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
-        pairs = [("compression", fs["compression"][0]), ("tension", fs["tension"][0]),
-                 ("bend", fs["bend"][0])]
-        for (kind, rid), ax in zip(pairs, axes):
-            for lab, r_id in (("rate", rid), ("half rate", rid.replace(f"{kind}-s",
-                                                                      f"{kind}-halfrate-s"))):
-                h = _hist(root, study, r_id) if "halfrate" not in r_id else None
-                if "halfrate" in r_id:
-                    cand = sorted((Path(root) / study).glob(f"{kind}-halfrate-s*"))
-                    h = _hist(root, study, cand[-1].name) if cand else None
+        for kind, ax in zip(("compression", "tension", "bend"), axes):
+            for lab, r_id in (("rate", fs[kind][0]), ("half rate", fs["halfrate"][kind])):
+                h = _hist(root, study, r_id)
                 if h is None:
                     continue
                 if kind == "bend":
