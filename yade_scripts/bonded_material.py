@@ -130,6 +130,18 @@ class MaterialConfig(Config):
         return (self.bonding_range - 1.0) * 2.0 * self.radius_m
 
 
+def session_material(fallback: MaterialConfig) -> MaterialConfig:
+    """The committed calibrated material (``calibration/params/tbc.json``) for a script run
+    in a YADE session, else ``fallback`` with a printed reason (a checkout without it)."""
+    try:
+        from calibration import load_params
+
+        return load_params("tbc").material
+    except Exception as exc:  # noqa: BLE001 - a session without a parameter file
+        print(f"no calibrated parameters ({exc}); using MaterialConfig() defaults")
+        return fallback
+
+
 class UnstableRun(RuntimeError):
     """A DEM run that went unstable (NaN, lost particles, time step above the limit)."""
 

@@ -269,12 +269,7 @@ def summary_line(res: dict[str, object]) -> str:
 
 
 if __name__ == "__main__":
-    try:  # the committed calibrated material, else the SPEC starting values
-        from calibration import load_params
+    from yade_scripts.bonded_material import session_material
 
-        _mat = load_params("tbc").material
-    except Exception as exc:  # noqa: BLE001 - a session without a parameter file
-        print(f"no calibrated parameters ({exc}); using MaterialConfig() defaults")
-        _mat = BendConfig().material
-    res = run(BendConfig(material=_mat))
+    res = run(BendConfig(material=session_material(BendConfig().material)))
     print("three_point_bend:", summary_line(res))

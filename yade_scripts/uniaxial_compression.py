@@ -37,12 +37,7 @@ def run(cfg: CompressionConfig, progress=None) -> dict[str, object]:
 
 
 if __name__ == "__main__":
-    try:  # the committed calibrated material, else the SPEC starting values
-        from calibration import load_params
+    from yade_scripts.bonded_material import session_material
 
-        _mat = load_params("tbc").material
-    except Exception as exc:  # noqa: BLE001 - a session without a parameter file
-        print(f"no calibrated parameters ({exc}); using MaterialConfig() defaults")
-        _mat = CompressionConfig().material
-    res = run(CompressionConfig(material=_mat))
+    res = run(CompressionConfig(material=session_material(CompressionConfig().material)))
     print("uniaxial_compression:", summary_line(res))

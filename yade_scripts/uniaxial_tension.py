@@ -38,12 +38,7 @@ def run(cfg: TensionConfig, progress=None) -> dict[str, object]:
 
 
 if __name__ == "__main__":
-    try:  # the committed calibrated material, else the SPEC starting values
-        from calibration import load_params
+    from yade_scripts.bonded_material import session_material
 
-        _mat = load_params("tbc").material
-    except Exception as exc:  # noqa: BLE001 - a session without a parameter file
-        print(f"no calibrated parameters ({exc}); using MaterialConfig() defaults")
-        _mat = TensionConfig().material
-    res = run(TensionConfig(material=_mat))
+    res = run(TensionConfig(material=session_material(TensionConfig().material)))
     print("uniaxial_tension:", summary_line(res))
