@@ -38,19 +38,9 @@ import numpy as np
 
 from tbcrun.config import Config, ConfigError, param
 
-try:
-    from .bonded_material import (MaterialConfig, UnstableRun, add_spheres, bond_counts,
-                                  bond_pairs, check_stable, create_bonds, dense_packing,
-                                  engines, make_material, stable_time_step)
-except ImportError:  # pragma: no cover - run as a script in a YADE session
-    import os
-    import sys
-
-    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    from yade_scripts.bonded_material import (MaterialConfig, UnstableRun,  # type: ignore
-                                              add_spheres, bond_counts, bond_pairs,
-                                              check_stable, create_bonds, dense_packing,
-                                              engines, make_material, stable_time_step)
+from yade_scripts.bonded_material import (MaterialConfig, UnstableRun, add_spheres, bond_counts,
+                                          bond_pairs, check_stable, create_bonds, dense_packing,
+                                          engines, make_material, stable_time_step)
 
 
 @dataclass(frozen=True)
