@@ -21,5 +21,22 @@ from . import kernels, materials, mesh, neighbors  # noqa: F401
 from .neighbors import neighbor_lists, neighbor_pairs  # noqa: F401
 from .simulation import Simulation, StabilityError, lattice  # noqa: F401
 
+
+class num_threads:  # noqa: N801 - used like a function: ``with sph_ext.num_threads(2):``
+    """Run the block with ``n`` OpenMP threads in the SPH core, then restore the count."""
+
+    def __init__(self, n: int):
+        self.n = int(n)
+
+    def __enter__(self):
+        self.previous = _core.get_num_threads()
+        _core.set_num_threads(self.n)
+        return self
+
+    def __exit__(self, *exc):
+        _core.set_num_threads(self.previous)
+        return False
+
+
 __all__ = ["kernels", "neighbors", "materials", "mesh", "neighbor_lists", "neighbor_pairs", "Simulation",
-           "StabilityError", "lattice"]
+           "StabilityError", "lattice", "num_threads"]

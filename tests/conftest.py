@@ -8,3 +8,15 @@ measure threading set it themselves.
 import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture
+def sph_serial():
+    """The SPH core on one OpenMP thread for the test (small cases; the machine is shared)."""
+    import sph_ext
+
+    with sph_ext.num_threads(1):
+        yield

@@ -37,12 +37,8 @@ def _bar3d(nxy, E=1e9, nu=0.3, rho=1000.0, v0=50.0):
 
 @pytest.mark.slow
 def test_bar_on_rigid_wall_3d_two_resolutions():
-    n0 = sx._core.get_num_threads()
-    sx._core.set_num_threads(2)
-    try:
+    with sx.num_threads(2):
         r = [_bar3d(10), _bar3d(20)]   # 2,500 and 20,000 particles
-    finally:
-        sx._core.set_num_threads(n0)
     print(r)
     e = [abs(x["contact"] - 1) for x in r]
     order = math.log2(e[0] / e[1])

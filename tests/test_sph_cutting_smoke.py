@@ -19,9 +19,7 @@ def wedge_faces(rake_deg, clearance_deg, height, width):
 
 
 def test_wedge_cuts_jh2_zirconia_with_heat():
-    n0 = sx._core.get_num_threads()
-    sx._core.set_num_threads(2)
-    try:
+    with sx.num_threads(2):
         dx = 2.5e-6
         W, Hh = 100e-6, 40e-6
         depth, speed = 10e-6, 50.0
@@ -57,5 +55,3 @@ def test_wedge_cuts_jh2_zirconia_with_heat():
         assert s.x[:, 1].max() > Hh + dx
         assert s.energy_drift < 0.05
         assert np.all(np.isfinite(s.x))
-    finally:
-        sx._core.set_num_threads(n0)

@@ -35,9 +35,7 @@ def test_unloaded_coating_stays_intact():
 
 
 def test_sphere_impact_on_jh2_coating_3d():
-    n0 = sx._core.get_num_threads()
-    sx._core.set_num_threads(2)
-    try:
+    with sx.num_threads(2):
         sim, xb, dx = _scene(True)
         s = sim.build()
         nb = len(xb)
@@ -64,5 +62,3 @@ def test_sphere_impact_on_jh2_coating_3d():
         # energy balance of the whole system (constraint work of the fixed base included)
         assert s.energy_drift < 0.05
         assert np.all(np.isfinite(s.p)) and np.all(s.rho > 0)
-    finally:
-        sx._core.set_num_threads(n0)

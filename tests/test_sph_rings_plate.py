@@ -12,12 +12,7 @@ import sph_ext as sx
 from sph_ext import materials as M
 
 
-@pytest.fixture(autouse=True)
-def _serial():
-    n0 = sx._core.get_num_threads()
-    sx._core.set_num_threads(1)
-    yield
-    sx._core.set_num_threads(n0)
+pytestmark = pytest.mark.usefixtures("sph_serial")
 
 
 def _ring(center, dx):

@@ -10,12 +10,7 @@ from sph_ext import _core
 from sph_ext import materials as M
 
 
-@pytest.fixture(autouse=True)
-def _serial():
-    n0 = _core.get_num_threads()
-    _core.set_num_threads(1)
-    yield
-    _core.set_num_threads(n0)
+pytestmark = pytest.mark.usefixtures("sph_serial")
 
 
 def _elastic(c0=100.0, G=2e6, rho=1000.0):

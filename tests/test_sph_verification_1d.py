@@ -17,13 +17,7 @@ from sph_ext import kernels
 from sph_ext import materials as M
 
 
-@pytest.fixture(autouse=True)
-def _serial():
-    """Small cases: run single-threaded (the machine is shared)."""
-    n0 = sx._core.get_num_threads()
-    sx._core.set_num_threads(1)
-    yield
-    sx._core.set_num_threads(n0)
+pytestmark = pytest.mark.usefixtures("sph_serial")
 
 
 # ----------------------------------------------------------------------------- wave speed
