@@ -156,24 +156,14 @@ template <int D> class CellList {
     }
 
   public:
-    // Full CSR neighbour lists (each pair appears in both rows), rows sorted by j.
+    // Full CSR neighbour lists (each pair appears in both rows); rows sorted by j with sort_rows.
     void csr(std::vector<std::int64_t>& offsets, std::vector<std::int32_t>& idx, bool sort_rows = false) const {
+        csr_if(offsets, idx, [](auto, auto, double) { return true; });
+        if (!sort_rows) return;
         const std::size_t n = n_;
-        offsets.assign(n + 1, 0);
         #pragma omp parallel for schedule(dynamic, 256) if (n > 1000)
-        for (long long i = 0; i < static_cast<long long>(n); ++i) {
-            std::int64_t cnt = 0;
-            for_each_neighbor(static_cast<std::size_t>(i), [&](std::size_t, const Vec<D>&, double) { ++cnt; });
-            offsets[i + 1] = cnt;
-        }
-        for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
-        idx.resize(static_cast<std::size_t>(offsets[n]));
-        #pragma omp parallel for schedule(dynamic, 256) if (n > 1000)
-        for (long long i = 0; i < static_cast<long long>(n); ++i) {
-            std::int64_t p = offsets[i];
-            for_each_neighbor(static_cast<std::size_t>(i), [&](std::size_t j, const Vec<D>&, double) { idx[p++] = static_cast<std::int32_t>(j); });
-            if (sort_rows) std::sort(idx.begin() + offsets[i], idx.begin() + offsets[i + 1]);
-        }
+        for (long long i = 0; i < static_cast<long long>(n); ++i)
+            std::sort(idx.begin() + offsets[i], idx.begin() + offsets[i + 1]);
     }
 
     // CSR lists restricted by a pair predicate keep(i, j, r2) (e.g. r < 2 h_ij for variable h).
