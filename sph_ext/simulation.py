@@ -111,27 +111,29 @@ class Simulation:
         b.contact_distance, b.heat_fraction = contact_distance, heat_fraction
         return b
 
+    def _add_rigid(self, b) -> int:
+        """Register a rigid body; returns its index (reaction forces, ``set_rigid_*``)."""
+        self._rigid.append(b)
+        return len(self._rigid) - 1
+
     def add_plane(self, point, normal, velocity=None, stiffness=1.0, damping=0.0, friction=0.0,
                   contact_distance=0.0, heat_fraction=1.0) -> int:
         """Rigid half-space; the solid lies on the side opposite to ``normal``."""
         b = self._rigid_body(_core.ShapeKind.plane, velocity, stiffness, damping, friction, contact_distance, heat_fraction)
         b.center, b.normal = list(map(float, point)), list(map(float, normal))
-        self._rigid.append(b)
-        return len(self._rigid) - 1
+        return self._add_rigid(b)
 
     def add_sphere(self, center, radius, velocity=None, stiffness=1.0, damping=0.0, friction=0.0,
                    contact_distance=0.0, heat_fraction=1.0) -> int:
         b = self._rigid_body(_core.ShapeKind.sphere, velocity, stiffness, damping, friction, contact_distance, heat_fraction)
         b.center, b.radius = list(map(float, center)), float(radius)
-        self._rigid.append(b)
-        return len(self._rigid) - 1
+        return self._add_rigid(b)
 
     def add_box(self, center, half, velocity=None, stiffness=1.0, damping=0.0, friction=0.0,
                 contact_distance=0.0, heat_fraction=1.0) -> int:
         b = self._rigid_body(_core.ShapeKind.box, velocity, stiffness, damping, friction, contact_distance, heat_fraction)
         b.center, b.half = list(map(float, center)), list(map(float, half))
-        self._rigid.append(b)
-        return len(self._rigid) - 1
+        return self._add_rigid(b)
 
     def add_polytope(self, center, normals, offsets, velocity=None, stiffness=1.0, damping=0.0, friction=0.0,
                      contact_distance=0.0, heat_fraction=1.0) -> int:
@@ -140,8 +142,7 @@ class Simulation:
         b = self._rigid_body(_core.ShapeKind.polytope, velocity, stiffness, damping, friction, contact_distance, heat_fraction)
         b.center = list(map(float, center))
         b.set_faces([list(map(float, n)) for n in normals], [float(d) for d in offsets])
-        self._rigid.append(b)
-        return len(self._rigid) - 1
+        return self._add_rigid(b)
 
     def add_mesh(self, vertices, faces, center=None, velocity=None, stiffness=1.0, damping=0.0, friction=0.0,
                  contact_distance=0.0, heat_fraction=1.0) -> int:
@@ -152,8 +153,7 @@ class Simulation:
         b = self._rigid_body(_core.ShapeKind.mesh, velocity, stiffness, damping, friction, contact_distance, heat_fraction)
         b.center = list(map(float, c))
         b.set_mesh(np.ascontiguousarray(v - c), np.ascontiguousarray(np.asarray(faces, np.int32).reshape(-1, self.dim)))
-        self._rigid.append(b)
-        return len(self._rigid) - 1
+        return self._add_rigid(b)
 
     def build(self):
         """Create the compiled solver, copy the blocks into its arrays and evaluate the first rates."""
