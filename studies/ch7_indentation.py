@@ -19,6 +19,14 @@ a cut-down window change; its particle-size series (in a 400 µm window: 10, 5,
 then −46 % per halving of the radius), so the full-fidelity forces carry that
 uncertainty.
 
+Impacts run in physical time (``mass_scale`` 1: density scaling multiplies the
+wave impedance and so the impact stresses by sqrt(mass_scale)) with the
+plane-strain impactor mass, a cylinder's share of the one-particle-thick sheet
+(``IndentationConfig.indenter_mass``; a 3D ball's mass is R/r_3 times too heavy
+for the sheet, x5 to x40 here).  With the 3D ball's mass and density x10 every
+impact of the set was foreign-object damage (III), the 25 µm ball at 20 m/s
+included; with both corrected that impact gives near-surface cracking (I).
+
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
 by 50 %) and the calibrated material, takes the density scaling x100 (force
@@ -52,8 +60,11 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
     runs = [RunSpec(f"indent-R{r * 1e6:g}um", replace(cfg.scene, mode="quasistatic",
                                                        indenter_radius_m=r))
             for r in cfg.quasistatic_radii_m]
+    # impacts in physical time: density scaling would raise the impact stresses (see
+    # IndentationConfig.validate)
     runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}",
-                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v))
+                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
+                             mass_scale=1.0))
              for r, v in cfg.impacts]
     return runs
 
@@ -71,7 +82,8 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "delaminated_length_m", "longest_debond_m", "max_crack_depth_m",
             "densified_area_m2", "cracked_area_m2",
             "max_depth_m", "max_force_N", "column_fraction_image", "dt_s", "steps",
-            "engine_wall_s", "mode")
+            "engine_wall_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
+            "impact_energy_J_per_m")
     cr = out["cracks"]
     return {**{k: out[k] for k in keys},
             "tensile_cracks": int(np.sum(cr[:, 3] == 1)) if cr.size else 0,
@@ -139,25 +151,51 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],
-             o.metrics["max_crack_depth_m"] * 1e6, o.metrics["densified_area_m2"] * 1e12,
+             o.metrics["max_crack_depth_m"] * 1e6,
+             o.metrics["crack_depth_90_m"] * 1e6 if "crack_depth_90_m" in o.metrics else "",
+             o.metrics["densified_area_m2"] * 1e12,
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6 if "longest_debond_m" in o.metrics else "",
+             o.metrics.get("impact_energy_J_per_m", 0.0) * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
+    impacts = [o for o in outcomes if o.metrics.get("kind") == "impact"
+               and o.metrics.get("impact_energy_J_per_m")]
+    if impacts:
+        fig, ax = plt.subplots(figsize=(6.5, 4))
+        e = np.array([o.metrics["impact_energy_J_per_m"] for o in impacts]) * 1e3
+        ax.plot(e, [o.metrics["crack_depth_90_m"] * 1e6 for o in impacts], "o",
+                label="90 % of cracks within (µm)")
+        ax.plot(e, [o.metrics["longest_debond_m"] * 1e6 for o in impacts], "s",
+                label="longest debond (µm)")
+        for o, x in zip(impacts, e):
+            ax.annotate(f"{o.spec.name}: {o.metrics['mode']}", (x, o.metrics["crack_depth_90_m"] * 1e6),
+                        fontsize=7, xytext=(4, 4), textcoords="offset points")
+        top = cfg.scene.top_coat_thickness_m * 1e6
+        ax.axhline(0.75 * top, color="0.5", ls="--", lw=0.8)
+        ax.axhline(0.5 * top, color="0.5", ls=":", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("impact kinetic energy per unit thickness (mJ/m)")
+        ax.set_ylabel("µm")
+        ax.legend(fontsize=7)
+        page.figure(fig, "impact_modes", "Impacts: crack depth (90 % of the cracks) and longest "
+                    "interface debond against the impact energy, with the damage mode; dashed: "
+                    "3/4 of the top coat (mode III above), dotted: 1/2 (mode II below).")
+        plt.close(fig)
     modes = {o.metrics["mode"] for o in outcomes}
     if len(outcomes) > 1 and len(modes) == 1:
-        deep = np.mean([o.metrics["max_crack_depth_m"] for o in outcomes])
-        page.note(f"Every run is classified mode {modes.pop()}: the set does not separate the "
-                  f"three damage modes.  Cracks reach {deep * 1e6:.0f} µm below the surface on "
-                  f"average (the top coat is {cfg.scene.top_coat_thickness_m * 1e6:.0f} µm).  "
-                  "The likely cause, not yet tested: the bonds inside the columns carry the "
-                  "calibrated coating strength (tensile 22 MPa, a value of the whole coating "
-                  "with its intercolumnar gaps, which this model resolves explicitly), so the "
-                  "columns are weakened twice and every contact cracks the full thickness.")
+        deep = np.mean([o.metrics.get("crack_depth_90_m", o.metrics["max_crack_depth_m"])
+                        for o in outcomes])
+        page.note(f"Every run is classified mode {modes.pop()}: this set does not separate the "
+                  f"three damage modes.  90 % of the cracks lie within {deep * 1e6:.0f} µm of the "
+                  f"surface on average (the top coat is "
+                  f"{cfg.scene.top_coat_thickness_m * 1e6:.0f} µm).")
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
-                "crack depth (µm)", "densified area (µm²)", "broken interface bonds",
-                "delaminated: broken fraction x width (µm)", "longest debond (µm)", "mode",
+                "deepest crack (µm)", "90 % of cracks within (µm)", "densified area (µm²)",
+                "broken interface bonds",
+                "delaminated: broken fraction x width (µm)", "longest debond (µm)",
+                "impact energy (mJ/m)", "mode",
                 "wall (s)"], rows, csv_name="runs.csv")
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 

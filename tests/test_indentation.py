@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from tbcrun.config import ConfigError
-from yade_scripts.indentation import (IndentationConfig, area_fraction_grid, damage_mode,
-                                      quick_config)
+from yade_scripts.indentation import (IndentationConfig, area_fraction_grid,
+                                      crack_depth_quantile_m, damage_mode, indenter_mass_factor,
+                                      quick_config, sheet_thickness_m)
 
 
 def test_model_column_fraction_matches_the_image():
@@ -20,6 +21,12 @@ def test_model_column_fraction_matches_the_image():
                                 column_fraction=cfg.column_fraction, seed=cfg.image_seed)
     layout = cfg.layout()
     assert abs(layout.column_fraction_by_area() - syn.column_fraction) < 0.02
+
+
+def test_density_scaling_refused_for_impacts():
+    with pytest.raises(ConfigError, match=r"mass_scale = 10 with mode='impact'.*sqrt\(mass_scale\) = 3.16"):
+        quick_config(mode="impact", mass_scale=10.0)
+    assert quick_config(mode="quasistatic", mass_scale=10.0).mass_scale == 10.0
 
 
 def test_bad_image_input_refused(tmp_path):
@@ -50,6 +57,48 @@ def test_damage_mode_rule():
     assert damage_mode(160e-6, 200e-6, 0.0, 1e-9, 0.0, d) == "III"    # through-thickness cracks
     assert damage_mode(50e-6, 200e-6, 2e-9, 1e-9, 0.0, d) == "II"     # densified > cracked
     assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d) == "I"
+    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d) == "I"   # one short debond
+
+
+def test_crack_depth_quantile_ignores_a_few_deep_cracks():
+    # 19 cracks in the top 10 µm and one 190 µm deep: 90 % lie above 10 µm
+    z = np.concatenate([np.linspace(190e-6, 199e-6, 19), [10e-6]])
+    assert crack_depth_quantile_m(z, 200e-6) == pytest.approx(np.quantile(200e-6 - z, 0.9))
+    assert crack_depth_quantile_m(z, 200e-6) < 11e-6       # the deepest crack is 190 µm down
+    assert crack_depth_quantile_m(np.array([]), 200e-6) == 0.0
+
+
+def test_sheet_thickness_and_plane_strain_mass_factor():
+    # equal spheres: a sphere of radius r has the mass of a disc of thickness 4r/3
+    assert sheet_thickness_m(np.full(7, 5e-6)) == pytest.approx(4 / 3 * 5e-6, rel=1e-12)
+    # radii 1 and 2: 4/3 (1 + 8) / (1 + 4)
+    assert sheet_thickness_m(np.array([1.0, 2.0])) == pytest.approx(4 / 3 * 9 / 5, rel=1e-12)
+    # cylinder share rho pi R^2 (4r/3) over ball 4/3 pi R^3 rho = r / R
+    assert indenter_mass_factor(np.full(3, 5e-6), 25e-6) == pytest.approx(0.2, rel=1e-12)
+
+
+@pytest.mark.yade
+@pytest.mark.parametrize("rule", ["plane_strain", "sphere"])
+def test_impactor_mass_per_unit_thickness(tmp_path, rule):
+    from yade import O
+
+    from yade_scripts.indentation import build
+
+    cfg = quick_config(mode="impact", indenter_radius_m=40e-6, speed_m_per_s=10.0,
+                       mass_scale=1.0, indenter_mass=rule)
+    scene = build(cfg)
+    m = O.bodies[scene["indenter"]].state.mass
+    R, rho = cfg.indenter_radius_m, cfg.indenter_density_kg_m3 * cfg.mass_scale
+    if rule == "sphere":
+        assert m == pytest.approx(4 / 3 * math.pi * R ** 3 * rho, rel=1e-9)
+    else:  # a cylinder's share of the slab the sheet stands for, slab thickness from the radii
+        r = np.array([O.bodies[i].shape.radius for i in scene["ids"]])
+        t = 4 / 3 * np.sum(r ** 3) / np.sum(r ** 2)
+        assert m == pytest.approx(math.pi * R ** 2 * t * rho, rel=1e-9)
+        # the sheet's mass per unit area is that of the slab of the coating's density
+        mass = sum(O.bodies[i].state.mass for i in scene["ids"])
+        area = math.pi * np.sum(r ** 2)
+        assert mass / area == pytest.approx(scene["material"].density_kg_m3 * t, rel=1e-9)
 
 
 @pytest.mark.yade

@@ -285,13 +285,10 @@ def _stresses(ids: list[int]) -> tuple[np.ndarray, np.ndarray]:
     from yade.utils import bodyStressTensors
 
     tens = bodyStressTensors()
-    s1, vm = np.zeros(len(ids)), np.zeros(len(ids))
-    for k, i in enumerate(ids):
-        s = np.array([[tens[i][a, b] for b in range(3)] for a in range(3)])
-        ev = np.linalg.eigvalsh(0.5 * (s + s.T))
-        s1[k] = ev[-1]
-        dev = s - np.trace(s) / 3 * np.eye(3)
-        vm[k] = math.sqrt(1.5 * float(np.sum(dev * dev)))
+    s = np.array([[[tens[i][a, b] for b in range(3)] for a in range(3)] for i in ids]).reshape(-1, 3, 3)
+    s1 = np.linalg.eigvalsh(0.5 * (s + np.swapaxes(s, 1, 2)))[:, -1] if len(s) else np.zeros(0)
+    dev = s - (np.trace(s, axis1=1, axis2=2) / 3.0)[:, None, None] * np.eye(3)
+    vm = np.sqrt(1.5 * np.sum(dev * dev, axis=(1, 2)))
     return s1, vm
 
 

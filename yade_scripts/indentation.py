@@ -14,8 +14,20 @@ rotations; spheres keep their 3D mass and inertia):
   own strength factor, and their failures measure delamination;
 * the bottom of the substrate is fixed; a rigid ball indenter either moves
   down at constant speed to a given depth (``mode="quasistatic"``) or hits the
-  surface at a given speed with the mass of a ball of its density
-  (``mode="impact"``).
+  surface at a given speed (``mode="impact"``).
+
+Impactor mass (``indenter_mass``).  The model is one particle thick: each sphere
+of radius r stands for a disc of the same mass, i.e. of thickness 4r/3, and the
+sheet for a plane-strain slab of thickness t = sum r^3 / sum r^2 * 4/3 (mass per
+unit area of the sheet / density).  A plane-strain impactor is a cylinder, whose
+share of that slab has mass rho pi R^2 t.  ``"plane_strain"`` (default) gives the
+ball that mass (its density is scaled by t / (4R/3) = r_3 / R, r_3 = sum r^3 /
+sum r^2), so that momentum and kinetic energy per unit thickness are those of a
+cylinder of the given density.  ``"sphere"`` keeps the mass of a 3D ball of
+radius R: against a sheet one particle thick that is R / r_3 times too heavy
+(x5 for R = 25 µm, x40 for R = 200 µm on 5 µm particles) and every impact
+becomes foreign-object damage.  The contact geometry (a circle of radius R in
+the plane) is the same either way; quasi-static indentation is unaffected.
 
 Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
@@ -39,6 +51,7 @@ import numpy as np
 from tbcrun.config import Config, ConfigError, param
 
 MODES = ("quasistatic", "impact")
+INDENTER_MASSES = ("plane_strain", "sphere")
 COATING, INTERFACE, SUBSTRATE_BOND = 0, 1, 2
 
 
@@ -68,7 +81,8 @@ class IndentationConfig(Config):
     interface_strength_factor: float = param(0.5, doc="interface bond strength / coating's",
                                              gt=0.0)
     damping: float = param(0.1, doc="YADE local damping", ge=0.0, lt=1.0)
-    mass_scale: float = param(1.0, doc="density scaling (dt grows as its square root)",
+    mass_scale: float = param(1.0, doc="density scaling (dt grows as its square root); "
+                              "quasi-static only (refused for impacts)",
                               ge=1.0, le=1e6)
     # indenter
     mode: str = param("quasistatic", doc="constant-speed indentation or free impact",
@@ -81,6 +95,9 @@ class IndentationConfig(Config):
                                           gt=0.0)
     indenter_young_factor: float = param(10.0, doc="ball contact modulus / coating's", gt=0.0)
     impact_duration_s: float = param(2e-6, unit="s", doc="impact: simulated time", gt=0.0)
+    indenter_mass: str = param("plane_strain", doc="impact: mass of the ball, 'plane_strain' "
+                               "(a cylinder's share of the sheet, see module doc) or 'sphere' "
+                               "(a 3D ball's)", choices=INDENTER_MASSES)
     # numerics
     dt_safety: float = param(0.3, doc="time step / stable limit", gt=0.0, le=0.8)
     samples: int = param(300, doc="force samples over the run", ge=20, le=100000)
@@ -108,6 +125,12 @@ class IndentationConfig(Config):
                               "needs its pixel size (m per pixel, > 0)")
         if self.max_depth_m >= self.top_coat_thickness_m + self.substrate_thickness_m:
             raise ConfigError("IndentationConfig.max_depth_m: must be less than the model height")
+        if self.mode == "impact" and self.mass_scale != 1.0:
+            raise ConfigError(
+                f"IndentationConfig.mass_scale = {self.mass_scale:g} with mode='impact': density "
+                "scaling multiplies the wave impedance sqrt(E rho), and with it the impact "
+                f"stresses, by sqrt(mass_scale) = {math.sqrt(self.mass_scale):.2f}; it is "
+                "legitimate for quasi-static indentation only. Use mass_scale=1 for impacts")
 
     def microstructure(self):
         from geometry.microstructure import binarize, load_microstructure, synthetic_ebpvd_image
@@ -175,19 +198,53 @@ def longest_debond_m(bond_x_m: np.ndarray, broken: np.ndarray) -> float:
     return float(best)
 
 
-def damage_mode(max_crack_depth_m: float, coat_m: float, densified_area_m2: float,
-                cracked_area_m2: float, delaminated_m: float, d_particle_m: float) -> str:
+def sheet_thickness_m(radii_m: np.ndarray) -> float:
+    """Thickness of the plane-strain slab a one-particle-thick sheet stands for [m].
+
+    A sphere of radius r has the mass of a disc of radius r and thickness 4r/3, so
+    the sheet's mass per unit area equals that of a slab of the material's density
+    and thickness 4/3 sum r^3 / sum r^2.
+    """
+    r = np.asarray(radii_m, float)
+    return float(4.0 / 3.0 * np.sum(r ** 3) / np.sum(r ** 2))
+
+
+def indenter_mass_factor(radii_m: np.ndarray, indenter_radius_m: float) -> float:
+    """Mass of a cylinder's share of the sheet / mass of a 3D ball, both of radius R.
+
+    rho pi R^2 t / (rho 4/3 pi R^3) with t = :func:`sheet_thickness_m`.
+    """
+    return sheet_thickness_m(radii_m) * 3.0 / (4.0 * indenter_radius_m)
+
+
+def crack_depth_quantile_m(crack_z_m: np.ndarray, top_m: float, q: float = 0.9) -> float:
+    """Depth below the initial top surface above which a fraction ``q`` of the cracks lie [m].
+
+    0 when there is no crack.  Unlike the deepest crack, a few bonds broken far from
+    the contact by the stress wave of an impact do not move it.
+    """
+    z = np.asarray(crack_z_m, float)
+    return float(np.quantile(top_m - z, q)) if len(z) else 0.0
+
+
+def damage_mode(crack_depth_m: float, coat_m: float, densified_area_m2: float,
+                cracked_area_m2: float, debond_m: float, d_particle_m: float) -> str:
     """Damage mode of SPEC §3 by a documented rule.
 
-    III (foreign-object damage): the interface delaminates over more than two
-    particle diameters, or cracks run deeper than 3/4 of the top coat;
+    ``crack_depth_m`` is the depth above which 90 % of the coating's cracks lie
+    (:func:`crack_depth_quantile_m`), ``debond_m`` the longest contiguous debond of
+    the interface (:func:`longest_debond_m`), so that isolated failures far from the
+    contact (stress-wave cracks, single interface bonds) do not decide the mode.
+
+    III (foreign-object damage): the interface debonds over more than two particle
+    diameters in one piece, or cracks run deeper than 3/4 of the top coat;
     II (compaction/densification): a densified zone larger than the cracked zone,
     with cracks confined to the upper half of the coat;
     I (near-surface cracking): otherwise.
     """
-    if delaminated_m > 2 * d_particle_m or max_crack_depth_m > 0.75 * coat_m:
+    if debond_m > 2 * d_particle_m or crack_depth_m > 0.75 * coat_m:
         return "III"
-    if densified_area_m2 > cracked_area_m2 and max_crack_depth_m < 0.5 * coat_m:
+    if densified_area_m2 > cracked_area_m2 and crack_depth_m < 0.5 * coat_m:
         return "II"
     return "I"
 
@@ -255,11 +312,12 @@ def build(cfg: IndentationConfig) -> dict[str, object]:
     if mat_cfg.law == "cohfrict":
         bm._TRACKER = bm.BondTracker()  # tensile/shear split from the bonds as modified
     # the indenter, after bonding (its contacts are never cohesive)
+    R = cfg.indenter_radius_m
+    mass_factor = indenter_mass_factor(r, R) if cfg.indenter_mass == "plane_strain" else 1.0
     ind_mat = O.materials.append(tool_material(
-        replace(mat_cfg, density_kg_m3=cfg.indenter_density_kg_m3 * cfg.mass_scale),
+        replace(mat_cfg, density_kg_m3=cfg.indenter_density_kg_m3 * cfg.mass_scale * mass_factor),
         cfg.indenter_young_factor, math.tan(math.radians(mat_cfg.friction_deg))))
     top = float(np.max(xz[:, 1] + r))
-    R = cfg.indenter_radius_m
     ind = O.bodies.append(utils.sphere((cfg.width_m / 2, 0.0, top + R + 0.2 * cfg.radius_m), R,
                                        material=ind_mat))
     b = O.bodies[ind]
@@ -273,6 +331,7 @@ def build(cfg: IndentationConfig) -> dict[str, object]:
     return {"ids": ids, "fixed": fixed, "label": label, "indenter": ind, "top_m": top,
             "bond_class": bond_class, "bond_pos0": pos0, "bond_stats": stats,
             "dt_limit_s": dt_limit, "material": mat_cfg, "layout": layout,
+            "indenter_mass_kg": float(b.state.mass), "sheet_thickness_m": sheet_thickness_m(r),
             "column_fraction_image": float(layout.column_fraction_by_area())}
 
 
@@ -423,17 +482,25 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "interface_bonds": n_int, "broken_interface_bonds": broken_int,
         "delaminated_length_m": delaminated, "longest_debond_m": debond,
         "max_crack_depth_m": max_crack_depth,
+        "crack_depth_90_m": crack_depth_quantile_m(coat_cracks[:, 1] if len(coat_cracks) else [], top),
         "densified_area_m2": float(dens.sum() * cell * cell),
         "cracked_area_m2": float(cracked_cells * cell * cell),
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
         "column_fraction_image": scene["column_fraction_image"],
         "dt_s": O.dt, "steps": O.iter, "engine_wall_s": time.perf_counter() - t_wall,
         "bond_counts": bm.bond_counts(cheap=True), "material": scene["material"],
+        # physical (unscaled) mass of the ball and, for impacts, its kinetic energy per unit
+        # thickness of the plane-strain slab the sheet stands for
+        "indenter_mass_kg": scene["indenter_mass_kg"] / cfg.mass_scale,
+        "sheet_thickness_m": scene["sheet_thickness_m"],
+        "impact_energy_J_per_m": (0.5 * scene["indenter_mass_kg"] / cfg.mass_scale
+                                  * cfg.speed_m_per_s ** 2 / scene["sheet_thickness_m"]
+                                  if cfg.mode == "impact" else 0.0),
     })
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
                    (cfg.width_m / 2, z_ind_deep), R)
-    out["mode"] = damage_mode(max_crack_depth, cfg.top_coat_thickness_m,
-                              out["densified_area_m2"], out["cracked_area_m2"], delaminated,
+    out["mode"] = damage_mode(out["crack_depth_90_m"], cfg.top_coat_thickness_m,
+                              out["densified_area_m2"], out["cracked_area_m2"], debond,
                               2 * cfg.radius_m)
     return out
 
