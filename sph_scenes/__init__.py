@@ -18,8 +18,8 @@ def run_recorded(sim, solver, t_end_s: float, record_every: int, n_frames: int, 
     """Advance ``solver`` to ``t_end_s`` in blocks of ``record_every`` steps.
 
     ``record()`` is called before each block and returns one history row (a dict);
-    ``n_frames`` VTU frames evenly spaced in time go to ``outdir/vtu`` with a ``.pvd``
-    series; the rows are written to ``outdir/history.csv``.  Returns (rows, wall time s,
+    ``n_frames`` VTU frames evenly spaced in time go to ``outdir/vtu`` (created here) with
+    a ``.pvd`` series; the rows are written to ``outdir/history.csv``.  Returns (rows, wall time s,
     number of VTU frames written).
     """
     import time
@@ -30,6 +30,10 @@ def run_recorded(sim, solver, t_end_s: float, record_every: int, n_frames: int, 
     from sph_ext import io as sio
 
     vtu = Path(outdir) / "vtu"
+    if n_frames:
+        vtu.mkdir(parents=True, exist_ok=True)
+    else:
+        Path(outdir).mkdir(parents=True, exist_ok=True)
     frame_times = list(np.linspace(0.0, t_end_s, n_frames)) if n_frames else []
     frames, hist = [], []
     wall0 = time.perf_counter()

@@ -152,7 +152,6 @@ def pit_profile(x, eroded, dx, width, z_surface=0.0, bin_dx=2.0):
 def run(cfg: AWJConfig, outdir, progress=None) -> dict:
 
     outdir = Path(outdir)
-    (outdir / "vtu").mkdir(parents=True, exist_ok=True)
     sim, info = build(cfg)
     s = sim.build()
     nt = info["n_target"]

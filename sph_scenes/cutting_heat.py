@@ -164,7 +164,6 @@ def run(cfg: CuttingConfig, outdir, progress=None) -> dict:
     from tbc_analysis.analytic.cutting import williams_cutting_force_per_width
 
     outdir = Path(outdir)
-    (outdir / "vtu").mkdir(parents=True, exist_ok=True)
     sim, info = build(cfg)
     s = sim.build()
     k = info["tool"]

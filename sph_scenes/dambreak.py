@@ -279,8 +279,6 @@ def run(cfg: DamBreakConfig, outdir, progress=None) -> dict:
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    if cfg.frames:
-        (outdir / "vtu").mkdir(exist_ok=True)
     sim, p = build(cfg)
     s = sim.solver
     nf = len(p["x_fluid"])

@@ -159,7 +159,6 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
     import sph_ext as sx
 
     outdir = Path(outdir)
-    (outdir / "vtu").mkdir(parents=True, exist_ok=True)
     sim, info = build(cfg)
     s = sim.build()
     nb, ns = info["n_block"], info["n_sphere"]

@@ -58,6 +58,8 @@ def test_damage_mode_rule():
     assert damage_mode(50e-6, 200e-6, 2e-9, 1e-9, 0.0, d) == "II"     # densified > cracked
     assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d) == "I"
     assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d) == "I"   # one short debond
+    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.0, d) == "none"      # undamaged
+    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.5 * d, d) == "I"     # one interface bond
 
 
 def test_crack_depth_quantile_ignores_a_few_deep_cracks():
@@ -114,7 +116,7 @@ def test_quick_indentation_records_every_crack(tmp_path):
     assert out["max_depth_m"] == pytest.approx(6e-6, rel=0.05)
     assert out["max_force_N"] > 0
     assert 0 <= out["broken_interface_bonds"] <= out["interface_bonds"]
-    assert out["mode"] in ("I", "II", "III")
+    assert out["mode"] in ("I", "II", "III", "none")
     # the longest debond: at least one bond spacing once a bond broke, at most the width
     spacing = 300e-6 / out["interface_bonds"]
     if out["broken_interface_bonds"]:

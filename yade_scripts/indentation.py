@@ -240,8 +240,11 @@ def damage_mode(crack_depth_m: float, coat_m: float, densified_area_m2: float,
     diameters in one piece, or cracks run deeper than 3/4 of the top coat;
     II (compaction/densification): a densified zone larger than the cracked zone,
     with cracks confined to the upper half of the coat;
-    I (near-surface cracking): otherwise.
+    I (near-surface cracking): otherwise, when anything is damaged;
+    none: no crack, no debonded interface bond and no densified cell.
     """
+    if cracked_area_m2 <= 0.0 and densified_area_m2 <= 0.0 and debond_m <= 0.0:
+        return "none"
     if debond_m > 2 * d_particle_m or crack_depth_m > 0.75 * coat_m:
         return "III"
     if densified_area_m2 > cracked_area_m2 and crack_depth_m < 0.5 * coat_m:
