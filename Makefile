@@ -12,7 +12,7 @@ APT_PKGS    := yade liggghts openmpi-bin python3-venv python3-dev g++ git
 YADE_PYDIR  := /usr/lib/x86_64-linux-gnu/yade-double/py
 EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' 2>/dev/null)
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
-WORKERS     ?= $(shell nproc)
+WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
 .PHONY: setup demo test test-slow ch3 ch4 ch5 ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
 .DEFAULT_GOAL := help

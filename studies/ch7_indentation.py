@@ -27,6 +27,15 @@ for the sheet, x5 to x40 here).  With the 3D ball's mass and density x10 every
 impact of the set was foreign-object damage (III), the 25 µm ball at 20 m/s
 included; with both corrected that impact gives near-surface cracking (I).
 
+The impacts are repeated with a second material (``impact_strengths``): bonds
+inside the columns x10 and across the interface x2 the calibrated coating's
+tensile strength, i.e. 360 and 72 MPa.  The calibration fixes neither: its
+targets are the strengths of the coating with its intercolumnar gaps, which this
+model resolves explicitly, so the columns themselves may be much stronger
+(dense 7YSZ fails at a few hundred MPa), and EB-PVD adhesion strengths are
+usually reported above 60 MPa.  The mode each impact produces depends on both,
+which the mode table shows side by side.
+
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
 by 50 %) and the calibrated material, takes the density scaling x100 (force
@@ -54,6 +63,10 @@ class IndentationStudyConfig(Config):
     impacts: tuple[tuple[float, float], ...] = param(
         ((25e-6, 20.0), (25e-6, 300.0), (200e-6, 10.0)),
         doc="impacts as (ball radius m, speed m/s)")
+    impact_strengths: tuple[tuple[str, float, float], ...] = param(
+        (("dense-columns", 10.0, 2.0),),
+        doc="further materials for the impacts, as (name, column_strength_factor, "
+            "interface_strength_factor): the two strengths the calibration does not fix")
 
 
 def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
@@ -66,6 +79,11 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
                      replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
                              mass_scale=1.0))
              for r, v in cfg.impacts]
+    runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}-{name}",
+                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
+                             mass_scale=1.0, column_strength_factor=fc,
+                             interface_strength_factor=fi))
+             for name, fc, fi in cfg.impact_strengths for r, v in cfg.impacts]
     return runs
 
 
@@ -89,6 +107,8 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "tensile_cracks": int(np.sum(cr[:, 3] == 1)) if cr.size else 0,
             "shear_cracks": int(np.sum(cr[:, 3] == 2)) if cr.size else 0,
             "indenter_radius_m": run_cfg.indenter_radius_m, "speed_m_per_s": run_cfg.speed_m_per_s,
+            "column_strength_factor": run_cfg.column_strength_factor,
+            "interface_strength_factor": run_cfg.interface_strength_factor,
             "kind": run_cfg.mode, "material": to_dict(out["material"]),
             "uncalibrated": run_cfg.params == ""}
 
@@ -162,26 +182,49 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     impacts = [o for o in outcomes if o.metrics.get("kind") == "impact"
                and o.metrics.get("impact_energy_J_per_m")]
     if impacts:
-        fig, ax = plt.subplots(figsize=(6.5, 4))
-        e = np.array([o.metrics["impact_energy_J_per_m"] for o in impacts]) * 1e3
-        ax.plot(e, [o.metrics["crack_depth_90_m"] * 1e6 for o in impacts], "o",
-                label="90 % of cracks within (µm)")
-        ax.plot(e, [o.metrics["longest_debond_m"] * 1e6 for o in impacts], "s",
-                label="longest debond (µm)")
-        for o, x in zip(impacts, e):
-            ax.annotate(f"{o.spec.name}: {o.metrics['mode']}", (x, o.metrics["crack_depth_90_m"] * 1e6),
-                        fontsize=7, xytext=(4, 4), textcoords="offset points")
+        def material(o):
+            return (o.metrics.get("column_strength_factor", 1.0),
+                    o.metrics.get("interface_strength_factor", cfg.scene.interface_strength_factor))
+
+        mats = sorted({material(o) for o in impacts})
+        fig, axes = plt.subplots(1, len(mats), figsize=(5.2 * len(mats), 4), sharey=True,
+                                 squeeze=False)
         top = cfg.scene.top_coat_thickness_m * 1e6
-        ax.axhline(0.75 * top, color="0.5", ls="--", lw=0.8)
-        ax.axhline(0.5 * top, color="0.5", ls=":", lw=0.8)
-        ax.set_xscale("log")
-        ax.set_xlabel("impact kinetic energy per unit thickness (mJ/m)")
-        ax.set_ylabel("µm")
-        ax.legend(fontsize=7)
+        for ax, mat in zip(axes[0], mats):
+            sel = [o for o in impacts if material(o) == mat]
+            e = np.array([o.metrics["impact_energy_J_per_m"] for o in sel]) * 1e3
+            ax.plot(e, [o.metrics["crack_depth_90_m"] * 1e6 for o in sel], "o",
+                    label="90 % of cracks within (µm)")
+            ax.plot(e, [o.metrics["longest_debond_m"] * 1e6 for o in sel], "s",
+                    label="longest debond (µm)")
+            for o, x in zip(sel, e):
+                ax.annotate(f"R{o.metrics['indenter_radius_m'] * 1e6:g} v{o.metrics['speed_m_per_s']:g}: "
+                            f"{o.metrics['mode']}", (x, o.metrics["crack_depth_90_m"] * 1e6),
+                            fontsize=7, xytext=(4, 4), textcoords="offset points")
+            ax.axhline(0.75 * top, color="0.5", ls="--", lw=0.8)
+            ax.axhline(0.5 * top, color="0.5", ls=":", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_xlabel("impact kinetic energy per unit thickness (mJ/m)")
+            ax.set_title(f"column strength x{mat[0]:g}, interface x{mat[1]:g}", fontsize=9)
+        axes[0][0].set_ylabel("µm")
+        axes[0][0].legend(fontsize=7)
         page.figure(fig, "impact_modes", "Impacts: crack depth (90 % of the cracks) and longest "
-                    "interface debond against the impact energy, with the damage mode; dashed: "
-                    "3/4 of the top coat (mode III above), dotted: 1/2 (mode II below).")
+                    "interface debond against the impact energy, with the damage mode, one panel "
+                    "per material (bond strengths inside the columns and across the interface, "
+                    "as factors on the calibrated coating's); dashed: 3/4 of the top coat "
+                    "(mode III above), dotted: 1/2 (mode II needs cracks below it).")
         plt.close(fig)
+        shots = sorted({(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]) for o in impacts})
+        by = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"], material(o)): o
+              for o in impacts}
+        page.table("Damage mode of each impact for each material (columns: bond strength inside "
+                   "the columns / across the interface, factors on the calibrated coating's)",
+                   ["ball radius (µm)", "speed (m/s)", "energy (mJ/m)"]
+                   + [f"x{m[0]:g} / x{m[1]:g}" for m in mats],
+                   [[R * 1e6, v, next(o for k, o in by.items() if k[:2] == (R, v))
+                     .metrics["impact_energy_J_per_m"] * 1e3]
+                    + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
+                    for R, v in shots], csv_name="impact_modes.csv")
     modes = {o.metrics["mode"] for o in outcomes}
     if len(outcomes) > 1 and len(modes) == 1:
         deep = np.mean([o.metrics.get("crack_depth_90_m", o.metrics["max_crack_depth_m"])

@@ -162,6 +162,24 @@ def test_ch7_quick_single_run(tmp_path):
     assert "maps_indent-R25um.png" in html and "force_depth.png" in html
 
 
+def test_ch7_design_impacts_in_physical_time_for_each_material():
+    from studies.ch7_indentation import STUDY, design
+
+    cfg = STUDY.config()
+    runs = {r.name: r.config for r in design(cfg)}
+    impacts = {k: c for k, c in runs.items() if c.mode == "impact"}
+    assert len(impacts) == len(cfg.impacts) * (1 + len(cfg.impact_strengths))
+    assert all(c.mass_scale == 1.0 and c.indenter_mass == "plane_strain" for c in impacts.values())
+    assert all(c.mass_scale == cfg.scene.mass_scale for c in runs.values() if c.mode == "quasistatic")
+    (name, fc, fi), = cfg.impact_strengths
+    for r, v in cfg.impacts:
+        base, var = impacts[f"impact-R{r * 1e6:g}um-v{v:g}"], impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"]
+        assert (base.column_strength_factor, base.interface_strength_factor) == \
+            (cfg.scene.column_strength_factor, cfg.scene.interface_strength_factor)
+        assert (var.column_strength_factor, var.interface_strength_factor) == (fc, fi)
+        assert (var.indenter_radius_m, var.speed_m_per_s) == (r, v)
+
+
 def test_ch7_fidelity_variants_are_the_stated_reductions():
     from studies.ch7_fidelity import STUDY, IndentationFidelityConfig, variant
 
