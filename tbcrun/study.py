@@ -126,6 +126,27 @@ def _threads_per_worker(workers: int) -> Callable[[], None]:
     return lambda: os.environ.pop("OMP_NUM_THREADS", None)
 
 
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: end this worker when the runner that started it dies.
+
+    A runner stopped by a signal (Ctrl-C on ``make``, ``kill``) runs no clean-up, and
+    its spawned workers would go on computing and holding their run folders' locks.
+    Linux: ``prctl(PR_SET_PDEATHSIG, SIGTERM)``; elsewhere nothing is set.
+    """
+    import signal
+
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the runner died before prctl took effect
+        os._exit(1)
+
+
 def make_executor(kind: str, workers: int, scheduler: str | None = None):
     """An Executor and a closer for ``kind`` in :data:`EXECUTORS`."""
     if kind == "inline":
@@ -134,7 +155,7 @@ def make_executor(kind: str, workers: int, scheduler: str | None = None):
     if kind == "processes":
         ex = cf.ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-            max_tasks_per_child=1,
+            max_tasks_per_child=1, initializer=_die_with_parent, initargs=(os.getpid(),),
         )
 
         def close_pool() -> None:

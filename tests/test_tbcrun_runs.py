@@ -186,3 +186,59 @@ def test_run_identity_includes_the_data_of_files_nested_configs_read():
         _FILE_DATA = {"value": 1.0}
     assert RunSpec("r", Holder()).run_id == first
     assert "inputs" not in RunSpec("r", Point()).record()
+
+
+def _alive(pid: int) -> bool:
+    """Running (not gone, not a zombie left for a PID 1 that does not reap)."""
+    import os
+
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            return not any(line.startswith("State:") and "Z" in line.split()[1] for line in f)
+    except FileNotFoundError:
+        return False
+    except OSError:
+        return os.path.exists(f"/proc/{pid}")
+
+
+@pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="prctl is Linux")
+def test_process_workers_end_with_their_runner(tmp_path):
+    """A runner killed outright (no clean-up) takes its spawned workers with it."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    pidfile = tmp_path / "worker.pid"
+    script = (
+        "import sys, time\n"
+        f"sys.path.insert(0, {str(repo)!r})\n"
+        "from tbcrun.study import make_executor\n"
+        "ex, close = make_executor('processes', 1)\n"
+        "ex.submit(time.sleep, 120)\n"
+        "while not ex._processes: time.sleep(0.05)\n"
+        f"open({str(pidfile)!r}, 'w').write(' '.join(map(str, ex._processes)))\n"
+        "time.sleep(120)\n")
+    runner = subprocess.Popen([sys.executable, "-c", script])
+    try:
+        t0 = time.time()
+        while not pidfile.exists() and time.time() - t0 < 60:
+            time.sleep(0.1)
+        (worker,) = map(int, pidfile.read_text().split())
+        time.sleep(1.0)  # the worker has run its initializer and started the task
+        assert _alive(worker)
+        os.kill(runner.pid, signal.SIGKILL)
+        runner.wait()
+        t0 = time.time()
+        while _alive(worker) and time.time() - t0 < 10:
+            time.sleep(0.1)
+        alive = _alive(worker)
+        if alive:
+            os.kill(worker, signal.SIGKILL)
+        assert not alive, "the worker outlived its runner"
+    finally:
+        if runner.poll() is None:
+            runner.kill()
