@@ -6,7 +6,7 @@ benchmarks/results/sph_throughput-<UTC timestamp>.json (never overwriting an ear
 host, CPU count, load average before and after, git commit, versions and every repetition.
 
     .venv/bin/python benchmarks/sph_throughput.py [--n 30] [--steps 20] [--reps 3] [--threads 1 2]
-                                                   [--out FILE] [--core PATH/_core.so]
+                                                   [--skin F] [--out FILE] [--core PATH/_core.so]
 
 --core loads another build of sph_ext._core (e.g. a saved copy of an earlier build) so that two
 builds can be compared under the same machine load.
@@ -32,9 +32,10 @@ sys.path.insert(0, HERE)
 from _results import cpu_model, preload_core, write_result  # noqa: E402
 
 
-def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0):
+def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None):
     dx = 2e-6
-    sim = sx.Simulation(3, kernel="wendland", av_alpha=1.0, av_beta=2.0)
+    opts = {} if skin is None else {"neighbor_skin": skin}
+    sim = sx.Simulation(3, kernel="wendland", av_alpha=1.0, av_beta=2.0, **opts)
     m = sim.add_material(M.zirconia())
     x = sx.lattice([0, 0, 0], [n_side * dx] * 3, dx)
     rng = np.random.default_rng(seed)
@@ -51,10 +52,11 @@ def _neighbours_in_support(sx, s) -> float:
     return float(off[-1]) / s.n
 
 
-def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float) -> dict:
+def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float,
+            skin: float | None = None) -> dict:
     core.set_num_threads(threads)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    sim = build(sx, M, n_side, h_over_dx)
+    sim = build(sx, M, n_side, h_over_dx, skin=skin)
     s = sim.solver
     s.run_steps(2)  # warm-up (allocations)
     t_before = dict(s.timers)
@@ -70,6 +72,7 @@ def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float
         "listed_pairs_per_particle": s.n_pairs / s.n,   # Verlet list incl. skin (full or half list: see the solver)
         "neighbours_per_particle": _neighbours_in_support(sx, s),
         "neighbour_rebuilds": s.rebuilds,
+        "neighbor_skin": sim.params.neighbor_skin,
         "max_damage": float(np.max(s.damage)), "max_eps_p": float(np.max(s.eps_p)),
         "checksum_rho_mean": float(np.mean(s.rho)), "checksum_v_rms": float(np.sqrt(np.mean(np.square(s.v)))),
         "peak_rss_growth_bytes_per_particle": (rss1 - rss0) * 1024.0 / s.n,
@@ -92,6 +95,8 @@ def main():
     ap.add_argument("--reps", type=int, default=3, help="repetitions per thread count (the median is reported)")
     ap.add_argument("--h-over-dx", type=float, default=1.2)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--skin", type=float, default=None,
+                    help="Verlet skin as a fraction of the support radius (default: the solver's)")
     ap.add_argument("--out", default=None, help="output file (default: a new benchmarks/results/sph_throughput-<UTC>.json)")
     ap.add_argument("--core", default=None, help="path of another sph_ext._core build to measure")
     ap.add_argument("--label", default="", help="free text stored in the results (e.g. 'baseline')")
@@ -118,7 +123,7 @@ def main():
            "runs": []}
     for th in a.threads:
         for rep in range(a.reps):
-            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx)
+            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx, a.skin)
             r["rep"] = rep
             r["load_average"] = os.getloadavg()
             res["runs"].append(r)

@@ -98,7 +98,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
                                                "phi_deepest", "grid_x_m", "grid_z_m", "label")})
     keys = ("n_particles", "bonds", "interface_bonds", "broken_interface_bonds",
             "delaminated_length_m", "longest_debond_m", "max_crack_depth_m",
-            "densified_area_m2", "cracked_area_m2",
+            "densified_area_m2", "densified_contact_area_m2", "cracked_area_m2",
             "max_depth_m", "max_force_N", "column_fraction_image", "dt_s", "steps",
             "engine_wall_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
             "impact_energy_J_per_m")
@@ -174,6 +174,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["max_crack_depth_m"] * 1e6,
              o.metrics["crack_depth_90_m"] * 1e6 if "crack_depth_90_m" in o.metrics else "",
              o.metrics["densified_area_m2"] * 1e12,
+             o.metrics.get("densified_contact_area_m2", float("nan")) * 1e12,
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6 if "longest_debond_m" in o.metrics else "",
              o.metrics.get("impact_energy_J_per_m", 0.0) * 1e3,
@@ -236,6 +237,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
                 "deepest crack (µm)", "90 % of cracks within (µm)", "densified area (µm²)",
+                "of it under the contact (µm²)",
                 "broken interface bonds",
                 "delaminated: broken fraction x width (µm)", "longest debond (µm)",
                 "impact energy (mJ/m)", "mode",

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tbcrun.config import ConfigError
-from yade_scripts.indentation import (IndentationConfig, area_fraction_grid,
+from yade_scripts.indentation import (IndentationConfig, area_fraction_grid, contact_zone,
                                       crack_depth_quantile_m, damage_mode, indenter_mass_factor,
                                       quick_config, sheet_thickness_m)
 
@@ -45,10 +45,36 @@ def test_bad_image_input_refused(tmp_path):
 
 
 def test_area_fraction_grid_exact():
-    # two discs of radius 1 in cell (0, 0) of a 4 x 4 cell, one in cell (1, 0)
-    xz = np.array([[1.0, 1.0], [2.0, 2.0], [5.0, 1.0]])
+    # two discs of radius 1 inside cell (0, 0) of a 4 x 4 cell, one inside cell (1, 0)
+    xz = np.array([[1.0, 1.0], [2.0, 2.0], [5.5, 1.5]])
     phi = area_fraction_grid(xz, np.ones(3), np.array([0.0, 4.0, 8.0]), np.array([0.0, 4.0]))
     assert phi[0, 0] == pytest.approx(2 * math.pi / 16) and phi[1, 0] == pytest.approx(math.pi / 16)
+
+
+def test_area_fraction_grid_splits_a_disc_on_a_border():
+    # a disc centred on the border x = 4 puts half its area on each side (symmetric lattice)
+    edges = np.array([0.0, 4.0, 8.0])
+    phi = area_fraction_grid(np.array([[4.0, 2.0]]), np.array([1.0]), edges, np.array([0.0, 4.0]))
+    assert phi[0, 0] == pytest.approx(phi[1, 0]) == pytest.approx(math.pi / 32)
+    # a small move shifts a small fraction: the chord area moved is about 2 r dx
+    dx = 0.1
+    phi2 = area_fraction_grid(np.array([[4.0 + dx, 2.0]]), np.array([1.0]), edges,
+                              np.array([0.0, 4.0]), samples=40)
+    assert (phi2[1, 0] - phi2[0, 0]) * 16 == pytest.approx(2 * (2 * dx), rel=0.05)
+
+
+def test_contact_zone_radius():
+    # 10 µm cells; R = 200 µm pressed 2 µm: a = sqrt(2 R d) = 28.3 µm, zone radius 3a = 84.9 µm
+    xe, ze = np.arange(0.0, 1001e-6, 10e-6), np.arange(0.0, 201e-6, 10e-6)
+    z = contact_zone(xe, ze, 500e-6, 200e-6, 200e-6, 2e-6)
+    xc, zc = 0.5 * (xe[:-1] + xe[1:]), 0.5 * (ze[:-1] + ze[1:])
+    dist = np.hypot(xc[:, None] - 500e-6, zc[None, :] - 200e-6)
+    L = 3 * math.sqrt(2 * 200e-6 * 2e-6)
+    assert np.array_equal(z, dist <= L) and z.sum() > 0
+    assert not z[np.argmin(np.abs(xc - 700e-6)), -1]          # 200 µm to the side: outside
+    # no depth: two cells around the contact point
+    z0 = contact_zone(xe, ze, 500e-6, 200e-6, 200e-6, 0.0)
+    assert np.array_equal(z0, dist <= 20e-6)
 
 
 def test_damage_mode_rule():

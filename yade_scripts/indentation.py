@@ -164,11 +164,30 @@ def quick_config(**over) -> IndentationConfig:
 
 
 # ------------------------------------------------------------------------- analysis
+def _disc_samples(n: int = 8) -> np.ndarray:
+    """Points of an n x n square lattice inside the unit disc (cell centres), as (k, 2)."""
+    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    p = np.array([(a, b) for a in g for b in g if a * a + b * b < 1.0])
+    return p
+
+
 def area_fraction_grid(xz_m: np.ndarray, r_m: np.ndarray, x_edges: np.ndarray,
-                       z_edges: np.ndarray) -> np.ndarray:
-    """Disc area fraction per grid cell (each disc counted in the cell of its centre)."""
-    h, _, _ = np.histogram2d(xz_m[:, 0], xz_m[:, 1], bins=[x_edges, z_edges],
-                             weights=math.pi * r_m**2)
+                       z_edges: np.ndarray, samples: int = 8) -> np.ndarray:
+    """Disc area fraction per grid cell, each disc's area split over the cells it covers.
+
+    Every disc carries pi r^2 over the points of a ``samples`` x ``samples`` lattice
+    inside it (about 0.8 samples^2 points), so the fraction changes continuously as a
+    disc moves.  Counting each disc whole in the cell of its centre (as before) made a
+    5 µm disc that crossed a 20 µm cell border move 0.2 of area fraction at once: a
+    micrometre of rearrangement read as densification.
+    """
+    xz = np.asarray(xz_m, float).reshape(-1, 2)
+    r = np.asarray(r_m, float)
+    unit = _disc_samples(samples)
+    pts = xz[:, None, :] + r[:, None, None] * unit[None, :, :]
+    w = np.repeat(math.pi * r ** 2 / len(unit), len(unit))
+    h, _, _ = np.histogram2d(pts[..., 0].ravel(), pts[..., 1].ravel(), bins=[x_edges, z_edges],
+                             weights=w)
     return h / (np.diff(x_edges)[:, None] * np.diff(z_edges)[None, :])
 
 
@@ -227,6 +246,21 @@ def crack_depth_quantile_m(crack_z_m: np.ndarray, top_m: float, q: float = 0.9) 
     return float(np.quantile(top_m - z, q)) if len(z) else 0.0
 
 
+def contact_zone(x_edges: np.ndarray, z_edges: np.ndarray, x_ball_m: float, top_m: float,
+                 ball_radius_m: float, depth_m: float) -> np.ndarray:
+    """Cells under the contact, where mode II's compaction belongs: a mask (nx, nz).
+
+    The cells whose centre lies within L of the first contact point (x_ball, top),
+    L = max(3 a, 2 cells), a = sqrt(2 R d) the contact half-width of a ball of
+    radius R pressed d deep (d >= 0).
+    """
+    xc = 0.5 * (x_edges[:-1] + x_edges[1:])
+    zc = 0.5 * (z_edges[:-1] + z_edges[1:])
+    a = math.sqrt(2.0 * ball_radius_m * max(depth_m, 0.0))
+    L = max(3.0 * a, 2.0 * float(x_edges[1] - x_edges[0]))
+    return np.hypot(xc[:, None] - x_ball_m, zc[None, :] - top_m) <= L
+
+
 def damage_mode(crack_depth_m: float, coat_m: float, densified_area_m2: float,
                 cracked_area_m2: float, debond_m: float, d_particle_m: float) -> str:
     """Damage mode of SPEC §3 by a documented rule.
@@ -234,14 +268,16 @@ def damage_mode(crack_depth_m: float, coat_m: float, densified_area_m2: float,
     ``crack_depth_m`` is the depth above which 90 % of the coating's cracks lie
     (:func:`crack_depth_quantile_m`), ``debond_m`` the longest contiguous debond of
     the interface (:func:`longest_debond_m`), so that isolated failures far from the
-    contact (stress-wave cracks, single interface bonds) do not decide the mode.
+    contact (stress-wave cracks, single interface bonds) do not decide the mode;
+    ``densified_area_m2`` counts the densified cells under the contact only
+    (:func:`contact_zone`).
 
     III (foreign-object damage): the interface debonds over more than two particle
     diameters in one piece, or cracks run deeper than 3/4 of the top coat;
-    II (compaction/densification): a densified zone larger than the cracked zone,
-    with cracks confined to the upper half of the coat;
+    II (compaction/densification): a densified zone under the contact larger than the
+    cracked zone, with cracks confined to the upper half of the coat;
     I (near-surface cracking): otherwise, when anything is damaged;
-    none: no crack, no debonded interface bond and no densified cell.
+    none: no crack, no debonded interface bond and no densified cell under the contact.
     """
     if cracked_area_m2 <= 0.0 and densified_area_m2 <= 0.0 and debond_m <= 0.0:
         return "none"
@@ -487,6 +523,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "max_crack_depth_m": max_crack_depth,
         "crack_depth_90_m": crack_depth_quantile_m(coat_cracks[:, 1] if len(coat_cracks) else [], top),
         "densified_area_m2": float(dens.sum() * cell * cell),
+        "densified_contact_area_m2": float(
+            (dens & contact_zone(xe, ze, cfg.width_m / 2, top, R, deepest)).sum() * cell * cell),
         "cracked_area_m2": float(cracked_cells * cell * cell),
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
         "column_fraction_image": scene["column_fraction_image"],
@@ -503,7 +541,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
                    (cfg.width_m / 2, z_ind_deep), R)
     out["mode"] = damage_mode(out["crack_depth_90_m"], cfg.top_coat_thickness_m,
-                              out["densified_area_m2"], out["cracked_area_m2"], debond,
+                              out["densified_contact_area_m2"], out["cracked_area_m2"], debond,
                               2 * cfg.radius_m)
     return out
 
