@@ -26,6 +26,12 @@ plane-strain impactor mass, a cylinder's share of the one-particle-thick sheet
 for the sheet, x5 to x40 here).  With the 3D ball's mass and density x10 every
 impact of the set was foreign-object damage (III), the 25 µm ball at 20 m/s
 included; with both corrected that impact gives near-surface cracking (I).
+Measured at full fidelity (``make ch7``): with the calibrated strengths the
+small slow ball gives I, the small fast ball and the large slow ball III; with
+the stronger columns and interface they give none, I and none.  Mode II
+(compaction under the contact without deep cracks) is not produced: the
+densified zone under the contact appears only in the quasi-static indentations,
+whose cracks reach the interface.
 
 The impacts are repeated with a second material (``impact_strengths``): bonds
 inside the columns x10 and across the interface x2 the calibrated coating's
@@ -227,6 +233,12 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
     modes = {o.metrics["mode"] for o in outcomes}
+    missing = sorted({"I", "II", "III"} - modes)
+    if len(outcomes) > 1 and missing and len(modes) > 1:
+        dense = [o.spec.name for o in outcomes if o.metrics.get("densified_contact_area_m2", 0) > 0]
+        page.note(f"Mode(s) not produced by this set: {', '.join(missing)}.  Runs with a "
+                  f"densified zone under the contact: {', '.join(dense) or 'none'} "
+                  "(their modes are in the table).")
     if len(outcomes) > 1 and len(modes) == 1:
         deep = np.mean([o.metrics.get("crack_depth_90_m", o.metrics["max_crack_depth_m"])
                         for o in outcomes])
