@@ -278,7 +278,6 @@ def run(cfg: DamBreakConfig, outdir, progress=None) -> dict:
     from sph_scenes import run_recorded
 
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
     sim, p = build(cfg)
     s = sim.solver
     nf = len(p["x_fluid"])

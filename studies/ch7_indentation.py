@@ -177,21 +177,16 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],
-             o.metrics["max_crack_depth_m"] * 1e6,
-             o.metrics["crack_depth_90_m"] * 1e6 if "crack_depth_90_m" in o.metrics else "",
-             o.metrics["densified_area_m2"] * 1e12,
-             o.metrics.get("densified_contact_area_m2", float("nan")) * 1e12,
+             o.metrics["max_crack_depth_m"] * 1e6, o.metrics["crack_depth_90_m"] * 1e6,
+             o.metrics["densified_area_m2"] * 1e12, o.metrics["densified_contact_area_m2"] * 1e12,
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
-             o.metrics["longest_debond_m"] * 1e6 if "longest_debond_m" in o.metrics else "",
-             o.metrics.get("impact_energy_J_per_m", 0.0) * 1e3,
+             o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
-    impacts = [o for o in outcomes if o.metrics.get("kind") == "impact"
-               and o.metrics.get("impact_energy_J_per_m")]
+    impacts = [o for o in outcomes if o.metrics["kind"] == "impact"]
     if impacts:
         def material(o):
-            return (o.metrics.get("column_strength_factor", 1.0),
-                    o.metrics.get("interface_strength_factor", cfg.scene.interface_strength_factor))
+            return o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"]
 
         mats = sorted({material(o) for o in impacts})
         fig, axes = plt.subplots(1, len(mats), figsize=(5.2 * len(mats), 4), sharey=True,
@@ -224,24 +219,24 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         shots = sorted({(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]) for o in impacts})
         by = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"], material(o)): o
               for o in impacts}
+        energy = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]):
+                  o.metrics["impact_energy_J_per_m"] for o in impacts}
         page.table("Damage mode of each impact for each material (columns: bond strength inside "
                    "the columns / across the interface, factors on the calibrated coating's)",
                    ["ball radius (µm)", "speed (m/s)", "energy (mJ/m)"]
                    + [f"x{m[0]:g} / x{m[1]:g}" for m in mats],
-                   [[R * 1e6, v, next(o for k, o in by.items() if k[:2] == (R, v))
-                     .metrics["impact_energy_J_per_m"] * 1e3]
+                   [[R * 1e6, v, energy[(R, v)] * 1e3]
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:
-        dense = [o.spec.name for o in outcomes if o.metrics.get("densified_contact_area_m2", 0) > 0]
+        dense = [o.spec.name for o in outcomes if o.metrics["densified_contact_area_m2"] > 0]
         page.note(f"Mode(s) not produced by this set: {', '.join(missing)}.  Runs with a "
                   f"densified zone under the contact: {', '.join(dense) or 'none'} "
                   "(their modes are in the table).")
     if len(outcomes) > 1 and len(modes) == 1:
-        deep = np.mean([o.metrics.get("crack_depth_90_m", o.metrics["max_crack_depth_m"])
-                        for o in outcomes])
+        deep = np.mean([o.metrics["crack_depth_90_m"] for o in outcomes])
         page.note(f"Every run is classified mode {modes.pop()}: this set does not separate the "
                   f"three damage modes.  90 % of the cracks lie within {deep * 1e6:.0f} µm of the "
                   f"surface on average (the top coat is "

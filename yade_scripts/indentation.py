@@ -33,8 +33,8 @@ Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
 particle at the deepest point, local area fraction before and at the deepest
 point (densification), interface damage (broken interface bonds, their fraction
-times the width as ``delaminated_length_m``, the longest contiguous debond), the damage mode (rule in :func:`damage_mode`) and ParaView files
-(:func:`write_paraview`).
+times the width as ``delaminated_length_m``, the longest contiguous debond), the
+damage mode (rule in :func:`damage_mode`) and ParaView files (:func:`write_paraview`).
 
 Open in a session: ``bin/yade yade_scripts/indentation.py`` (quick-sized scene).
 """
@@ -167,8 +167,7 @@ def quick_config(**over) -> IndentationConfig:
 def _disc_samples(n: int = 8) -> np.ndarray:
     """Points of an n x n square lattice inside the unit disc (cell centres), as (k, 2)."""
     g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    p = np.array([(a, b) for a in g for b in g if a * a + b * b < 1.0])
-    return p
+    return np.array([(a, b) for a in g for b in g if a * a + b * b < 1.0])
 
 
 def area_fraction_grid(xz_m: np.ndarray, r_m: np.ndarray, x_edges: np.ndarray,
