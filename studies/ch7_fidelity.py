@@ -91,12 +91,12 @@ def report(cfg: IndentationFidelityConfig, outcomes, page) -> None:
     for o, c in zip(outcomes, changes):
         m = o.metrics
         rows.append([o.spec.name, m["radius_m"] * 1e6, m["n_particles"], m["steps"],
-                     m["engine_wall_s"], m["force_per_thickness_N_per_m"] / 1e3,
+                     m["engine_wall_s"], m["engine_cpu_s"], m["force_per_thickness_N_per_m"] / 1e3,
                      100 * c["change"]["force/thickness"], m["cracked_area_m2"] * 1e12,
                      m["densified_area_m2"] * 1e12, m["max_crack_depth_m"] * 1e6,
                      m["delaminated_length_m"] * 1e6, m["mode"]])
     page.table(f"Against the reference run '{outcomes[0].spec.name}'",
-               ["run", "particle radius (µm)", "particles", "steps", "wall (s)",
+               ["run", "particle radius (µm)", "particles", "steps", "wall (s)", "CPU (s)",
                 "force/thickness at max depth (kN/m)", "force change (%)",
                 "cracked area (µm²)", "densified area (µm²)", "crack depth (µm)",
                 "delaminated (µm)", "mode"], rows, csv_name="fidelity.csv")

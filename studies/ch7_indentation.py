@@ -56,7 +56,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbcrun import Config, RunSpec, Study, param
+from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.indentation import IndentationConfig
 
@@ -67,12 +67,22 @@ class IndentationStudyConfig(Config):
     quasistatic_radii_m: tuple[float, ...] = param((200e-6, 50e-6), unit="m",
                                                    doc="indenter radii, quasi-static", gt=0.0)
     impacts: tuple[tuple[float, float], ...] = param(
-        ((25e-6, 20.0), (25e-6, 300.0), (200e-6, 10.0)),
+        ((25e-6, 20.0), (25e-6, 300.0), (200e-6, 10.0), (200e-6, 30.0)),
         doc="impacts as (ball radius m, speed m/s)")
-    impact_strengths: tuple[tuple[str, float, float], ...] = param(
-        (("dense-columns", 10.0, 2.0),),
+    impact_materials: tuple[tuple[str, float, float, float], ...] = param(
+        (("dense-columns", 10.0, 2.0, 0.0), ("strong-interface", 10.0, 10.0, 0.0),
+         ("porous-columns", 10.0, 10.0, 0.2)),
         doc="further materials for the impacts, as (name, column_strength_factor, "
-            "interface_strength_factor): the two strengths the calibration does not fix")
+            "interface_strength_factor, column_porosity): what the calibration does not fix")
+
+    def validate(self) -> None:
+        for m in self.impact_materials:
+            if len(m) != 4 or not isinstance(m[0], str):
+                raise ConfigError(f"IndentationStudyConfig.impact_materials: {m!r} is not "
+                                  "(name, column_strength_factor, interface_strength_factor, "
+                                  "column_porosity)")
+            replace(self.scene, column_strength_factor=m[1], interface_strength_factor=m[2],
+                    column_porosity=m[3])  # the scene's own checks name a bad value
 
 
 def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
@@ -88,8 +98,8 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
     runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}-{name}",
                      replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
                              mass_scale=1.0, column_strength_factor=fc,
-                             interface_strength_factor=fi))
-             for name, fc, fi in cfg.impact_strengths for r, v in cfg.impacts]
+                             interface_strength_factor=fi, column_porosity=phi))
+             for name, fc, fi, phi in cfg.impact_materials for r, v in cfg.impacts]
     return runs
 
 
@@ -101,13 +111,15 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
     np.savez_compressed(ctx.outdir / "fields.npz",
                         **{k: out[k] for k in ("t_s", "depth_m", "force_N", "cracks", "xz0_m",
                                                "xz_deepest_m", "radii_m", "sigma_1_Pa", "phi0",
-                                               "phi_deepest", "grid_x_m", "grid_z_m", "label")})
+                                               "phi_deepest", "phi_end", "grid_x_m", "grid_z_m",
+                                               "label")})
     keys = ("n_particles", "bonds", "interface_bonds", "broken_interface_bonds",
             "delaminated_length_m", "longest_debond_m", "max_crack_depth_m",
             "densified_area_m2", "densified_contact_area_m2", "cracked_area_m2",
             "max_depth_m", "max_force_N", "column_fraction_image", "dt_s", "steps",
-            "engine_wall_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
-            "impact_energy_J_per_m")
+            "engine_wall_s", "engine_cpu_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
+            "impact_energy_J_per_m", "residual_densified_area_m2",
+            "residual_densified_contact_area_m2")
     cr = out["cracks"]
     return {**{k: out[k] for k in keys},
             "tensile_cracks": int(np.sum(cr[:, 3] == 1)) if cr.size else 0,
@@ -115,6 +127,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "indenter_radius_m": run_cfg.indenter_radius_m, "speed_m_per_s": run_cfg.speed_m_per_s,
             "column_strength_factor": run_cfg.column_strength_factor,
             "interface_strength_factor": run_cfg.interface_strength_factor,
+            "column_porosity": run_cfg.column_porosity,
             "kind": run_cfg.mode, "material": to_dict(out["material"]),
             "uncalibrated": run_cfg.params == ""}
 
@@ -141,7 +154,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     for o in outcomes:
         f = np.load(o.folder.path / "fields.npz")
         m = o.metrics
-        fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), sharey=True)
+        fig, axes = plt.subplots(1, 4, figsize=(17, 3.6), sharey=True)
         xz, xzd = f["xz0_m"] * 1e6, f["xz_deepest_m"] * 1e6
         col = np.where(f["label"] == 2, "0.75", "0.45")
         for a in axes:
@@ -159,13 +172,15 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                              vmax=np.percentile(np.abs(f["sigma_1_Pa"]), 98) / 1e6)
         fig.colorbar(sc, ax=axes[1], label="σ₁ (MPa)")
         axes[1].set_title("first principal stress, deepest point")
-        dphi = (f["phi_deepest"] - f["phi0"]).T
-        im = axes[2].imshow(dphi, origin="lower", cmap="PuOr",
-                            extent=[f["grid_x_m"][0] * 1e6, f["grid_x_m"][-1] * 1e6,
-                                    f["grid_z_m"][0] * 1e6, f["grid_z_m"][-1] * 1e6],
-                            vmin=-0.2, vmax=0.2)
-        fig.colorbar(im, ax=axes[2], label="Δ area fraction")
-        axes[2].set_title("densification of the top coat")
+        extent = [f["grid_x_m"][0] * 1e6, f["grid_x_m"][-1] * 1e6,
+                  f["grid_z_m"][0] * 1e6, f["grid_z_m"][-1] * 1e6]
+        for a, key, title in ((axes[2], "phi_deepest", "densification, deepest point"),
+                              (axes[3], "phi_end", "after the rebound" if m["kind"] == "impact"
+                               else "end of the stroke (= deepest)")):
+            im = a.imshow((f[key] - f["phi0"]).T, origin="lower", cmap="PuOr", extent=extent,
+                          vmin=-0.2, vmax=0.2)
+            fig.colorbar(im, ax=a, label="Δ area fraction")
+            a.set_title(title)
         for a in axes:
             a.set_xlabel("x (µm)")
             a.set_ylim(-cfg.scene.substrate_thickness_m * 1e6,
@@ -173,12 +188,14 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         axes[0].set_ylabel("z (µm); interface at 0")
         page.heading(f"{o.spec.name}: mode {m['mode']}")
         page.figure(fig, f"maps_{o.spec.name}", f"{o.spec.name}: broken bonds (red tensile, blue "
-                    "shear), σ₁ at the deepest point, change of local area fraction.")
+                    "shear), σ₁ at the deepest point, change of local area fraction at the "
+                    "deepest point and at the end (what stays densified is compaction).")
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],
              o.metrics["max_crack_depth_m"] * 1e6, o.metrics["crack_depth_90_m"] * 1e6,
              o.metrics["densified_area_m2"] * 1e12, o.metrics["densified_contact_area_m2"] * 1e12,
+             o.metrics["residual_densified_contact_area_m2"] * 1e12,
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
@@ -186,7 +203,12 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     impacts = [o for o in outcomes if o.metrics["kind"] == "impact"]
     if impacts:
         def material(o):
-            return o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"]
+            return (o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"],
+                    o.metrics["column_porosity"])
+
+        def label(mat):
+            return (f"columns x{mat[0]:g}, interface x{mat[1]:g}"
+                    + (f", {100 * mat[2]:g} % pores" if mat[2] else ""))
 
         mats = sorted({material(o) for o in impacts})
         fig, axes = plt.subplots(1, len(mats), figsize=(5.2 * len(mats), 4), sharey=True,
@@ -199,6 +221,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     label="90 % of cracks within (µm)")
             ax.plot(e, [o.metrics["longest_debond_m"] * 1e6 for o in sel], "s",
                     label="longest debond (µm)")
+            ax.plot(e, [np.sqrt(o.metrics["residual_densified_contact_area_m2"]) * 1e6
+                        for o in sel], "^", label="√(area compacted under the contact) (µm)")
             for o, x in zip(sel, e):
                 ax.annotate(f"R{o.metrics['indenter_radius_m'] * 1e6:g} v{o.metrics['speed_m_per_s']:g}: "
                             f"{o.metrics['mode']}", (x, o.metrics["crack_depth_90_m"] * 1e6),
@@ -207,33 +231,37 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
             ax.axhline(0.5 * top, color="0.5", ls=":", lw=0.8)
             ax.set_xscale("log")
             ax.set_xlabel("impact kinetic energy per unit thickness (mJ/m)")
-            ax.set_title(f"column strength x{mat[0]:g}, interface x{mat[1]:g}", fontsize=9)
+            ax.set_title(label(mat), fontsize=9)
         axes[0][0].set_ylabel("µm")
         axes[0][0].legend(fontsize=7)
         page.figure(fig, "impact_modes", "Impacts: crack depth (90 % of the cracks) and longest "
                     "interface debond against the impact energy, with the damage mode, one panel "
                     "per material (bond strengths inside the columns and across the interface, "
-                    "as factors on the calibrated coating's); dashed: 3/4 of the top coat "
-                    "(mode III above), dotted: 1/2 (mode II needs cracks below it).")
+                    "as factors on the calibrated coating's, and the share of column discs left "
+                    "out as pores); dashed: 3/4 of the top coat (mode III above), dotted: 1/2 "
+                    "(mode II needs its cracks above it and at least two compacted cells, "
+                    f"√ area ≥ {np.sqrt(2) * 4 * cfg.scene.radius_m * 1e6:.0f} µm).")
         plt.close(fig)
         shots = sorted({(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]) for o in impacts})
         by = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"], material(o)): o
               for o in impacts}
         energy = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]):
                   o.metrics["impact_energy_J_per_m"] for o in impacts}
-        page.table("Damage mode of each impact for each material (columns: bond strength inside "
-                   "the columns / across the interface, factors on the calibrated coating's)",
+        page.table("Damage mode of each impact for each material (bond strength inside the "
+                   "columns and across the interface, factors on the calibrated coating's; "
+                   "share of column discs left out as pores)",
                    ["ball radius (µm)", "speed (m/s)", "energy (mJ/m)"]
-                   + [f"x{m[0]:g} / x{m[1]:g}" for m in mats],
+                   + [label(m) for m in mats],
                    [[R * 1e6, v, energy[(R, v)] * 1e3]
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:
-        dense = [o.spec.name for o in outcomes if o.metrics["densified_contact_area_m2"] > 0]
+        dense = [o.spec.name for o in outcomes
+                 if o.metrics["residual_densified_contact_area_m2"] > 0]
         page.note(f"Mode(s) not produced by this set: {', '.join(missing)}.  Runs with a "
-                  f"densified zone under the contact: {', '.join(dense) or 'none'} "
+                  f"compacted cell under the contact at the end: {', '.join(dense) or 'none'} "
                   "(their modes are in the table).")
     if len(outcomes) > 1 and len(modes) == 1:
         deep = np.mean([o.metrics["crack_depth_90_m"] for o in outcomes])
@@ -244,7 +272,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
                 "deepest crack (µm)", "90 % of cracks within (µm)", "densified area (µm²)",
-                "of it under the contact (µm²)",
+                "of it under the contact (µm²)", "compacted under the contact, at the end (µm²)",
                 "broken interface bonds",
                 "delaminated: broken fraction x width (µm)", "longest debond (µm)",
                 "impact energy (mJ/m)", "mode",
@@ -263,6 +291,7 @@ STUDY = Study(
                      "substrate_thickness_m": 50e-6, "radius_m": 5e-6, "params": "tbc",
                      "max_depth_m": 10e-6, "mass_scale": 100.0, "samples": 100},
            "quasistatic_radii_m": (100e-6, 25e-6),
-           "impacts": ((10e-6, 20.0), (10e-6, 300.0), (50e-6, 10.0))},
+           "impacts": ((10e-6, 20.0), (10e-6, 300.0), (50e-6, 10.0)),
+           "impact_materials": (("porous-columns", 10.0, 10.0, 0.2),)},
     description=__doc__,
 )

@@ -61,6 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--scheduler", help="Dask scheduler address (with --executor dask)")
     r.add_argument("--force", action="store_true",
                    help="rerun finished runs (earlier results are kept under attempts/)")
+    r.add_argument("--rerun", action="append", default=[], metavar="GLOB",
+                   help="rerun the finished runs whose id matches GLOB (e.g. 'impact-*'), "
+                        "keeping earlier results under attempts/; repeatable")
     r.add_argument("--results", type=Path, default=Path("results"))
     r.add_argument("--reports", type=Path, default=Path("reports"))
     return p
@@ -89,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         slug = study.name + ("-quick" if args.quick else "")
         outcomes = run_study(study, cfg, results_root=args.results, reports_root=args.reports,
                              executor=args.executor, workers=args.workers,
-                             scheduler=args.scheduler, force=args.force, report_slug=slug)
+                             scheduler=args.scheduler, force=args.force, rerun=args.rerun,
+                             report_slug=slug)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -28,6 +28,7 @@ executors, all behind the ``concurrent.futures.Executor`` interface:
 from __future__ import annotations
 
 import concurrent.futures as cf
+import fnmatch
 import json
 import multiprocessing
 import os
@@ -35,7 +36,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 from .config import Config, ConfigError, from_mapping, merge, to_dict
 from .report import ReportPage
@@ -204,12 +205,14 @@ def run_specs(
     workers: int | None = None,
     scheduler: str | None = None,
     force: bool = False,
+    rerun: Sequence[str] = (),
     progress: Progress | None = None,
 ) -> Batch:
     """Run every distinct spec whose run folder has not finished; reuse the rest.
 
     An interrupted or failed earlier attempt is archived (``attempts/NNN-status/``)
-    before the new one starts; ``force`` archives finished runs too.  A worker that
+    before the new one starts; ``force`` archives finished runs too, ``rerun`` (shell-style
+    patterns of run names or ids, ``impact-*``) only those it matches.  A worker that
     dies is recorded as a failed run, never raised, so one bad run does not lose the
     others of the batch.  The one implementation of reuse / archive / execute that
     :func:`run_study` and the calibration harness share.
@@ -217,13 +220,21 @@ def run_specs(
     results_root = Path(results_root)
     workers = workers or max(1, os.cpu_count() or 1)
     unique = list({s.run_id: s for s in specs}.values())
+    def matches(spec: RunSpec, pattern: str) -> bool:
+        return fnmatch.fnmatchcase(spec.name, pattern) or fnmatch.fnmatchcase(spec.run_id, pattern)
+
+    for pattern in rerun:
+        if not any(matches(s, pattern) for s in unique):
+            raise ConfigError(f"{study_name}: --rerun {pattern!r} matches no run of the design "
+                              f"({', '.join(s.name for s in unique)})")
     progress = progress or Progress(study_name, len(unique))
     batch = Batch()
     pending = []
     for spec in unique:
         folder = RunFolder(results_root, study_name, spec)
         state = folder.state()
-        if state == DONE and not force:
+        forced = force or any(matches(spec, p) for p in rerun)
+        if state == DONE and not forced:
             batch.reused.add(spec.run_id)
             batch.walls[spec.run_id] = (folder.meta or {}).get("wall_time_s")
             progress.update(spec.run_id, DONE, None, reused=True)
@@ -274,6 +285,7 @@ def run_study(
     workers: int | None = None,
     scheduler: str | None = None,
     force: bool = False,
+    rerun: Sequence[str] = (),
     report_slug: str | None = None,
     stream=None,
 ) -> list[RunOutcome]:
@@ -285,7 +297,7 @@ def run_study(
         raise ValueError(f"study {study.name}: design matrix has duplicate runs {ids}")
     batch = run_specs(study.name, study.execute, specs, results_root, executor=executor,
                       workers=workers, scheduler=scheduler, force=force,
-                      progress=Progress(study.name, len(specs), stream))
+                      rerun=rerun, progress=Progress(study.name, len(specs), stream))
     outcomes = []
     for spec in specs:
         folder = RunFolder(results_root, study.name, spec)

@@ -78,14 +78,19 @@ def test_contact_zone_radius():
 
 
 def test_damage_mode_rule():
-    d = 10e-6
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 3 * d, d) == "III"   # delamination
-    assert damage_mode(160e-6, 200e-6, 0.0, 1e-9, 0.0, d) == "III"    # through-thickness cracks
-    assert damage_mode(50e-6, 200e-6, 2e-9, 1e-9, 0.0, d) == "II"     # densified > cracked
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d) == "I"
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d) == "I"   # one short debond
-    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.0, d) == "none"      # undamaged
-    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.5 * d, d) == "I"     # one interface bond
+    d, c = 10e-6, 20e-6                  # particle diameter, cell side
+    two = 2 * c * c                      # two compacted cells
+    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 3 * d, d, c) == "III"    # delamination
+    assert damage_mode(160e-6, 200e-6, two, 1e-9, 0.0, d, c) == "III"     # through-thickness cracks
+    assert damage_mode(20e-6, 200e-6, two, 1e-9, 3 * d, d, c) == "III"    # compacted, but debonded
+    assert damage_mode(50e-6, 200e-6, two, 4 * two, 0.0, d, c) == "II"    # crushing cracks count
+    assert damage_mode(0.0, 200e-6, two, 0.0, 0.0, d, c) == "II"          # compaction alone
+    assert damage_mode(120e-6, 200e-6, two, 1e-9, 0.0, d, c) == "I"       # cracks below mid-coat
+    assert damage_mode(20e-6, 200e-6, c * c, 1e-9, 0.0, d, c) == "I"      # one cell: not a zone
+    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d, c) == "I"
+    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d, c) == "I"    # one short debond
+    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.0, d, c) == "none"        # undamaged
+    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.5 * d, d, c) == "I"       # one interface bond
 
 
 def test_crack_depth_quantile_ignores_a_few_deep_cracks():
@@ -143,6 +148,9 @@ def test_quick_indentation_records_every_crack(tmp_path):
     assert out["max_force_N"] > 0
     assert 0 <= out["broken_interface_bonds"] <= out["interface_bonds"]
     assert out["mode"] in ("I", "II", "III", "none")
+    # quasi-static: the end of the stroke is the deepest point, so nothing has relaxed
+    assert np.array_equal(out["phi_end"], out["phi_deepest"])
+    assert out["residual_densified_contact_area_m2"] == out["densified_contact_area_m2"]
     # the longest debond: at least one bond spacing once a bond broke, at most the width
     spacing = 300e-6 / out["interface_bonds"]
     if out["broken_interface_bonds"]:
@@ -194,16 +202,21 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
     cfg = STUDY.config()
     runs = {r.name: r.config for r in design(cfg)}
     impacts = {k: c for k, c in runs.items() if c.mode == "impact"}
-    assert len(impacts) == len(cfg.impacts) * (1 + len(cfg.impact_strengths))
+    assert len(impacts) == len(cfg.impacts) * (1 + len(cfg.impact_materials))
     assert all(c.mass_scale == 1.0 and c.indenter_mass == "plane_strain" for c in impacts.values())
     assert all(c.mass_scale == cfg.scene.mass_scale for c in runs.values() if c.mode == "quasistatic")
-    (name, fc, fi), = cfg.impact_strengths
     for r, v in cfg.impacts:
-        base, var = impacts[f"impact-R{r * 1e6:g}um-v{v:g}"], impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"]
-        assert (base.column_strength_factor, base.interface_strength_factor) == \
-            (cfg.scene.column_strength_factor, cfg.scene.interface_strength_factor)
-        assert (var.column_strength_factor, var.interface_strength_factor) == (fc, fi)
-        assert (var.indenter_radius_m, var.speed_m_per_s) == (r, v)
+        base = impacts[f"impact-R{r * 1e6:g}um-v{v:g}"]
+        assert (base.column_strength_factor, base.interface_strength_factor,
+                base.column_porosity) == (cfg.scene.column_strength_factor,
+                                          cfg.scene.interface_strength_factor, 0.0)
+        for name, fc, fi, phi in cfg.impact_materials:
+            var = impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"]
+            assert (var.column_strength_factor, var.interface_strength_factor,
+                    var.column_porosity) == (fc, fi, phi)
+            assert (var.indenter_radius_m, var.speed_m_per_s) == (r, v)
+    with pytest.raises(ConfigError, match="column_porosity = 0.9"):
+        STUDY.config(data={"impact_materials": [["x", 1.0, 2.0, 0.9]]})
 
 
 def test_ch7_fidelity_variants_are_the_stated_reductions():
@@ -292,6 +305,32 @@ def test_a_changed_image_is_a_new_run(tmp_path):
     assert spec().run_id != first
     with pytest.raises(ConfigError, match="cannot read"):
         RunSpec("r", IndentationConfig(image=str(tmp_path / "none.png"), pixel_size_m=1e-6)).run_id
+
+
+def test_column_pores_take_the_stated_fraction_of_column_discs_only():
+    from geometry.microstructure import COLUMN, INTERCOLUMNAR, SUBSTRATE
+    from yade_scripts.indentation import column_pores
+
+    label = np.array([COLUMN] * 1000 + [INTERCOLUMNAR] * 300 + [SUBSTRATE] * 700)
+    pores = column_pores(label, 0.15, seed=4)
+    assert pores.sum() == 150 and np.all(label[pores] == COLUMN)
+    assert np.array_equal(column_pores(label, 0.15, seed=4), pores)      # seeded
+    assert not np.array_equal(column_pores(label, 0.15, seed=5), pores)
+    assert not column_pores(label, 0.0, seed=4).any()
+    with pytest.raises(ConfigError, match="column_porosity"):
+        quick_config(column_porosity=0.5)
+
+
+@pytest.mark.yade
+def test_porous_columns_lose_that_share_of_their_discs():
+    from geometry.microstructure import COLUMN
+    from yade_scripts.indentation import build
+
+    dense = build(quick_config())
+    porous = build(quick_config(column_porosity=0.2))
+    n_dense, n_porous = (int(np.sum(sc["label"] == COLUMN)) for sc in (dense, porous))
+    assert n_porous == n_dense - round(0.2 * n_dense)
+    assert np.sum(porous["label"] != COLUMN) == np.sum(dense["label"] != COLUMN)
 
 
 def test_longest_debond_is_the_longest_contiguous_run():

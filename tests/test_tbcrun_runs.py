@@ -129,6 +129,20 @@ def test_forced_rerun_keeps_old_result(tmp_path):
     assert (out[0].folder.path / "attempts" / "001-done" / "metrics.json").is_file()
 
 
+def test_rerun_pattern_reruns_only_matching_runs(tmp_path):
+    from tbcrun.config import ConfigError
+
+    _run(tmp_path, Toy(xs=(1.0, 2.0, 3.0)))
+    CALLS.clear()
+    out = _run(tmp_path, Toy(xs=(1.0, 2.0, 3.0)), rerun=("x2", "x3*"))
+    assert sorted(CALLS) == [2.0, 3.0]
+    assert [o.reused for o in out] == [True, False, False]
+    assert (out[2].folder.path / "attempts" / "001-done" / "metrics.json").is_file()
+    assert not (out[0].folder.path / "attempts").exists()
+    with pytest.raises(ConfigError, match="'y\\*' matches no run"):
+        _run(tmp_path, Toy(xs=(1.0,)), rerun=("y*",))
+
+
 def test_edited_config_is_detected(tmp_path):
     out = _run(tmp_path, Toy(xs=(1.0,)))
     cfg_file = out[0].folder.path / "config.json"

@@ -31,8 +31,9 @@ the plane) is the same either way; quasi-static indentation is unaffected.
 
 Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
-particle at the deepest point, local area fraction before and at the deepest
-point (densification), interface damage (broken interface bonds, their fraction
+particle at the deepest point, local area fraction before, at the deepest point
+and at the end of the run (densification; what stays densified after an impact's
+rebound is compaction), interface damage (broken interface bonds, their fraction
 times the width as ``delaminated_length_m``, the longest contiguous debond), the
 damage mode (rule in :func:`damage_mode`) and ParaView files (:func:`write_paraview`).
 
@@ -69,6 +70,10 @@ class IndentationConfig(Config):
     substrate_thickness_m: float = param(800e-6, unit="m", doc="substrate thickness", gt=0.0)
     radius_m: float = param(2.5e-6, unit="m", doc="particle radius", gt=0.0)
     packing_seed: int = param(0, doc="seed of the disc packing", ge=0)
+    column_porosity: float = param(
+        0.0, doc="fraction of the column discs removed at random (seeded by packing_seed): the "
+        "intra-column porosity of EB-PVD columns, which lets them compact; 0: dense columns",
+        ge=0.0, le=0.4)
     # materials
     params: str = param("tbc", doc="calibration/params/<name>.json; empty: SPEC start values")
     substrate_stiffness_factor: float = param(5.0, doc="substrate bond stiffness / coating's",
@@ -161,6 +166,24 @@ def quick_config(**over) -> IndentationConfig:
                 mass_scale=100.0, samples=100)
     base.update(over)
     return IndentationConfig(**base)
+
+
+def column_pores(label: np.ndarray, porosity: float, seed: int) -> np.ndarray:
+    """Mask of the column discs left out as pores: ``round(porosity * n_column)`` of them,
+    drawn without replacement from a generator seeded by ``seed``.
+
+    A dense disc packing has no room to compact without breaking apart; EB-PVD columns
+    hold 10-25 % feathery intra-column porosity, which is what collapses under a
+    contact (mode II).  One-disc pores are the finest the packing resolves.
+    """
+    from geometry.microstructure import COLUMN
+
+    mask = np.zeros(label.shape, bool)
+    cols = np.flatnonzero(label == COLUMN)
+    n = int(round(porosity * cols.size))
+    if n:
+        mask[np.random.default_rng([seed, 0x504F]).choice(cols, n, replace=False)] = True
+    return mask
 
 
 # ------------------------------------------------------------------------- analysis
@@ -260,29 +283,34 @@ def contact_zone(x_edges: np.ndarray, z_edges: np.ndarray, x_ball_m: float, top_
     return np.hypot(xc[:, None] - x_ball_m, zc[None, :] - top_m) <= L
 
 
-def damage_mode(crack_depth_m: float, coat_m: float, densified_area_m2: float,
-                cracked_area_m2: float, debond_m: float, d_particle_m: float) -> str:
+def damage_mode(crack_depth_m: float, coat_m: float, compacted_area_m2: float,
+                cracked_area_m2: float, debond_m: float, d_particle_m: float,
+                cell_m: float) -> str:
     """Damage mode of SPEC §3 by a documented rule.
 
     ``crack_depth_m`` is the depth above which 90 % of the coating's cracks lie
     (:func:`crack_depth_quantile_m`), ``debond_m`` the longest contiguous debond of
     the interface (:func:`longest_debond_m`), so that isolated failures far from the
     contact (stress-wave cracks, single interface bonds) do not decide the mode;
-    ``densified_area_m2`` counts the densified cells under the contact only
-    (:func:`contact_zone`).
+    ``compacted_area_m2`` counts the cells under the contact (:func:`contact_zone`)
+    still densified at the end of the run, after an impact's rebound (at the end of
+    a quasi-static stroke, with the ball still pressed in, it is the densified zone
+    under load); ``cell_m`` is the side of those cells.
 
     III (foreign-object damage): the interface debonds over more than two particle
     diameters in one piece, or cracks run deeper than 3/4 of the top coat;
-    II (compaction/densification): a densified zone under the contact larger than the
-    cracked zone, with cracks confined to the upper half of the coat;
+    II (compaction under the contact): at least two cells compacted under the
+    contact (one cell is at the level of a disc's border crossing), with the cracks
+    in the upper half of the coat; bonds broken by the crushing that compacts are
+    part of the mode, not against it;
     I (near-surface cracking): otherwise, when anything is damaged;
-    none: no crack, no debonded interface bond and no densified cell under the contact.
+    none: no crack, no debonded interface bond and no compacted cell under the contact.
     """
-    if cracked_area_m2 <= 0.0 and densified_area_m2 <= 0.0 and debond_m <= 0.0:
+    if cracked_area_m2 <= 0.0 and compacted_area_m2 <= 0.0 and debond_m <= 0.0:
         return "none"
     if debond_m > 2 * d_particle_m or crack_depth_m > 0.75 * coat_m:
         return "III"
-    if densified_area_m2 > cracked_area_m2 and crack_depth_m < 0.5 * coat_m:
+    if compacted_area_m2 >= 2 * cell_m * cell_m * (1 - 1e-9) and crack_depth_m < 0.5 * coat_m:
         return "II"
     return "I"
 
@@ -310,7 +338,8 @@ def build(cfg: IndentationConfig) -> dict[str, object]:
         raise ConfigError(f"indentation supports the jcfpm and cohfrict laws (tensile/shear "
                           f"crack split), got {mat_cfg.law!r}")
     layout = cfg.layout()
-    keep = layout.label != INTERCOLUMNAR  # empty gaps
+    keep = (layout.label != INTERCOLUMNAR) & ~column_pores(layout.label, cfg.column_porosity,
+                                                            cfg.packing_seed)  # empty gaps
     xz, r, label = layout.positions_m[keep], layout.radii_m[keep], layout.label[keep]
     O.reset()
     mat = bm.make_material(mat_cfg)
@@ -435,7 +464,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
     from yade_scripts import bonded_material as bm
     from yade_scripts.cutting import _stresses
 
-    t_wall = time.perf_counter()
+    t_wall, t_cpu = time.perf_counter(), time.process_time()
     scene = build(cfg)
     ids, ind, top = scene["ids"], scene["indenter"], scene["top_m"]
     R = cfg.indenter_radius_m
@@ -482,6 +511,9 @@ def _run(cfg: IndentationConfig, workdir: Path,
             break  # rebounded off the surface
     if cfg.mode == "quasistatic":  # the deepest point is the end of the stroke
         s1, vm = _stresses(ids)
+    # after the rebound (impacts) or at the end of the stroke (quasi-static, where it is
+    # the deepest point): what stays densified once the ball has left is compaction
+    xz_end = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
     if scene["material"].law == "jcfpm":
         cracks = read_cracks(workdir / "cracks_indentation.txt", scene["bond_pos0"],
                              scene["bond_class"])
@@ -495,6 +527,9 @@ def _run(cfg: IndentationConfig, workdir: Path,
     phi0 = area_fraction_grid(xz0, rad, xe, ze)
     phi1 = area_fraction_grid(xz_deep, rad, xe, ze)
     dens = (phi1 - phi0) > cfg.densified_threshold
+    phi_end = area_fraction_grid(xz_end, rad, xe, ze)
+    dens_end = (phi_end - phi0) > cfg.densified_threshold
+    under = contact_zone(xe, ze, cfg.width_m / 2, top, R, deepest)
     coat_cracks = cracks[cracks[:, 2] == COATING] if cracks.size else cracks
     max_crack_depth = float(top - coat_cracks[:, 1].min()) if len(coat_cracks) else 0.0
     cracked_cells = 0
@@ -522,12 +557,16 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "max_crack_depth_m": max_crack_depth,
         "crack_depth_90_m": crack_depth_quantile_m(coat_cracks[:, 1] if len(coat_cracks) else [], top),
         "densified_area_m2": float(dens.sum() * cell * cell),
-        "densified_contact_area_m2": float(
-            (dens & contact_zone(xe, ze, cfg.width_m / 2, top, R, deepest)).sum() * cell * cell),
+        "densified_contact_area_m2": float((dens & under).sum() * cell * cell),
+        "phi_end": phi_end,
+        "residual_densified_area_m2": float(dens_end.sum() * cell * cell),
+        "residual_densified_contact_area_m2": float((dens_end & under).sum() * cell * cell),
         "cracked_area_m2": float(cracked_cells * cell * cell),
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
         "column_fraction_image": scene["column_fraction_image"],
         "dt_s": O.dt, "steps": O.iter, "engine_wall_s": time.perf_counter() - t_wall,
+        # CPU time of this process: the cost of the run whatever else the machine ran
+        "engine_cpu_s": time.process_time() - t_cpu,
         "bond_counts": bm.bond_counts(cheap=True), "material": scene["material"],
         # physical (unscaled) mass of the ball and, for impacts, its kinetic energy per unit
         # thickness of the plane-strain slab the sheet stands for
@@ -540,8 +579,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
                    (cfg.width_m / 2, z_ind_deep), R)
     out["mode"] = damage_mode(out["crack_depth_90_m"], cfg.top_coat_thickness_m,
-                              out["densified_contact_area_m2"], out["cracked_area_m2"], debond,
-                              2 * cfg.radius_m)
+                              out["residual_densified_contact_area_m2"], out["cracked_area_m2"],
+                              debond, 2 * cfg.radius_m, cell)
     return out
 
 
