@@ -2,12 +2,12 @@
 
 Runs: quasi-static indentation with rigid balls of radius 200 µm (Rockwell C)
 and 50 µm, and impacts from low to high momentum (a small ball slow, a small
-ball fast, a large ball slow) for the three damage modes of the erosion
-literature: I near-surface cracking, II compaction/densification, III
+ball fast, a large ball slow and faster) for the three damage modes of the
+erosion literature: I near-surface cracking, II compaction/densification, III
 foreign-object damage.  Each run writes force against depth, the broken-bond map
-coloured by type, the first-principal-stress map, the densified zone and the
-interface damage; the mode is identified by the rule of
-:func:`yade_scripts.indentation.damage_mode`.
+coloured by type, the first-principal-stress map, the densified zone at the
+deepest point and after the rebound, and the interface damage; the mode is
+identified by the rule of :func:`yade_scripts.indentation.damage_mode`.
 
 The full fidelity is the SPEC domain (1028 µm wide, 200 µm top coat on 800 µm of
 substrate) with 5 µm particles (about 10^4) and density scaling x10, chosen from
@@ -15,9 +15,9 @@ substrate) with 5 µm particles (about 10^4) and density scaling x10, chosen fro
 quasi-static run on one core here, and the source model's 10^5 particles about
 40 h.  ``ch7-fidelity`` measures what the 5 µm particles, the density scaling and
 a cut-down window change; its particle-size series (in a 400 µm window: 10, 5,
-2.5 µm) shows the indentation force is *not* converged in particle size (−16 %,
-then −46 % per halving of the radius), so the full-fidelity forces carry that
-uncertainty.
+2.5 µm) shows the indentation force is *not* converged in particle size (−27 %,
+then −59 % per halving of the radius, measured 2026-12-14), so the full-fidelity
+forces carry that uncertainty.
 
 Impacts run in physical time (``mass_scale`` 1: density scaling multiplies the
 wave impedance and so the impact stresses by sqrt(mass_scale)) with the
@@ -26,29 +26,46 @@ plane-strain impactor mass, a cylinder's share of the one-particle-thick sheet
 for the sheet, x5 to x40 here).  With the 3D ball's mass and density x10 every
 impact of the set was foreign-object damage (III), the 25 µm ball at 20 m/s
 included; with both corrected that impact gives near-surface cracking (I).
-Measured at full fidelity (``make ch7``): with the calibrated strengths the
-small slow ball gives I, the small fast ball and the large slow ball III; with
-the stronger columns and interface they give none, I and none.  Mode II
-(compaction under the contact without deep cracks) is not produced: the
-densified zone under the contact appears only in the quasi-static indentations,
-whose cracks reach the interface.
 
-The impacts are repeated with a second material (``impact_strengths``): bonds
-inside the columns x10 and across the interface x2 the calibrated coating's
-tensile strength, i.e. 360 and 72 MPa.  The calibration fixes neither: its
-targets are the strengths of the coating with its intercolumnar gaps, which this
-model resolves explicitly, so the columns themselves may be much stronger
-(dense 7YSZ fails at a few hundred MPa), and EB-PVD adhesion strengths are
-usually reported above 60 MPa.  The mode each impact produces depends on both,
-which the mode table shows side by side.
+The impacts are repeated with further materials (``impact_materials``), built
+from what the calibration does not fix.  Its targets are the strengths of the
+coating with its intercolumnar gaps, which this model resolves explicitly, so the
+columns themselves may be much stronger (dense 7YSZ fails at a few hundred MPa);
+EB-PVD adhesion strengths are usually reported above 60 MPa; and a dense disc
+packing has none of the 10-25 % intra-column porosity of EB-PVD columns, without
+which a bonded packing cannot compact (on dense columns the cells densified under
+the contact at the deepest point are elastic closure of the gaps and do not
+stay).  ``dense-columns``: bonds inside the columns x10 and across the interface
+x2 the calibrated coating's tensile strength (360 and 72 MPa);
+``strong-interface``: x10 and x10; ``porous-columns``: x10 and x10 with 20 % of
+the column discs left out as pores (``IndentationConfig.column_porosity``).
+
+Measured at full fidelity (``make ch7``, 2026-12-14; CPU 30-260 s an impact):
+
+=================  ======  ==========  =============  ================  =============
+impact             mJ/m    calibrated  dense-columns  strong-interface  porous-columns
+=================  ======  ==========  =============  ================  =============
+R 25 µm, 20 m/s       1.3  I           none           none              none
+R 25 µm, 300 m/s      302  III         I              I                 I
+R 200 µm, 10 m/s       21  III         none           none              none
+R 200 µm, 30 m/s      193  III         III            I                 **II**
+=================  ======  ==========  =============  ================  =============
+
+Mode II appears only with the porous columns: under the 200 µm ball at 30 m/s
+7,200 µm² densify at the deepest point and 1,600 µm² (4 cells) stay compacted
+after the rebound, with 7 broken bonds, 90 % of them in the top 86 µm, and no
+debond.  The same impact on dense columns with the same strengths leaves one
+compacted cell (I); with the interface at x2 it debonds over 144 µm (III).  Both
+quasi-static indentations (R 200 and 50 µm, 20 µm deep, calibrated) are III.
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
-by 50 %) and the calibrated material, takes the density scaling x100 (force
-within 4 % of x10 at a fifth of the cost) and a 300 x 150 µm window with
-indenters scaled to it (a cut-down window shifts the force by ~10 % but halves
-the cracked and densified areas, which spread over the whole model width): it
-runs the whole pipeline in under a minute and is not the SPEC result.
+by 59 %) and the calibrated material, takes the density scaling x100 (force
++10 % against x10 at 37 % of the CPU time) and a 300 x 150 µm window with
+indenters scaled to it (a cut-down window shifts the force by +12 % but cuts the
+cracked area by 41 % and the densified area by 59 %, which spread over the whole
+model width): it runs the whole pipeline in about a minute and is not the SPEC
+result.
 """
 from __future__ import annotations
 
@@ -58,7 +75,7 @@ import numpy as np
 
 from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
-from yade_scripts.indentation import IndentationConfig
+from yade_scripts.indentation import IndentationConfig, contact_zone
 
 
 @dataclass(frozen=True)
@@ -154,7 +171,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     for o in outcomes:
         f = np.load(o.folder.path / "fields.npz")
         m = o.metrics
-        fig, axes = plt.subplots(1, 4, figsize=(17, 3.6), sharey=True)
+        fig, axes = plt.subplots(2, 2, figsize=(13, 7.5), gridspec_kw={"height_ratios": [5, 2]})
+        axes = axes.ravel()
         xz, xzd = f["xz0_m"] * 1e6, f["xz_deepest_m"] * 1e6
         col = np.where(f["label"] == 2, "0.75", "0.45")
         for a in axes:
@@ -172,24 +190,38 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                              vmax=np.percentile(np.abs(f["sigma_1_Pa"]), 98) / 1e6)
         fig.colorbar(sc, ax=axes[1], label="σ₁ (MPa)")
         axes[1].set_title("first principal stress, deepest point")
-        extent = [f["grid_x_m"][0] * 1e6, f["grid_x_m"][-1] * 1e6,
-                  f["grid_z_m"][0] * 1e6, f["grid_z_m"][-1] * 1e6]
-        for a, key, title in ((axes[2], "phi_deepest", "densification, deepest point"),
-                              (axes[3], "phi_end", "after the rebound" if m["kind"] == "impact"
-                               else "end of the stroke (= deepest)")):
-            im = a.imshow((f[key] - f["phi0"]).T, origin="lower", cmap="PuOr", extent=extent,
-                          vmin=-0.2, vmax=0.2)
-            fig.colorbar(im, ax=a, label="Δ area fraction")
-            a.set_title(title)
-        for a in axes:
-            a.set_xlabel("x (µm)")
+        for a in axes[:2]:
             a.set_ylim(-cfg.scene.substrate_thickness_m * 1e6,
                        cfg.scene.top_coat_thickness_m * 1e6 * 1.05)
-        axes[0].set_ylabel("z (µm); interface at 0")
+            a.set_ylabel("z (µm); interface at 0")
+        # the densification maps: the top coat round the contact, with the contact zone
+        # (contact_zone) the mode rule counts compacted cells in
+        xe, ze = f["grid_x_m"], f["grid_z_m"]
+        extent = [xe[0] * 1e6, xe[-1] * 1e6, ze[0] * 1e6, ze[-1] * 1e6]
+        top = float(np.max(f["xz0_m"][:, 1] + f["radii_m"]))
+        under = contact_zone(xe, ze, 0.5 * xe[-1], top, m["indenter_radius_m"], m["max_depth_m"])
+        half = min(0.5 * xe[-1], 300e-6) * 1e6
+        for a, key, title in ((axes[2], "phi_deepest", "densification, deepest point"),
+                              (axes[3], "phi_end", "end of the stroke (= deepest)"
+                               if m["kind"] != "impact" else "after the rebound"
+                               if f["depth_m"][-1] < 0 else "end of the run, ball in contact")):
+            im = a.imshow((f[key] - f["phi0"]).T, origin="lower", cmap="PuOr", extent=extent,
+                          vmin=-0.2, vmax=0.2)
+            a.contour(0.5 * (xe[:-1] + xe[1:]) * 1e6, 0.5 * (ze[:-1] + ze[1:]) * 1e6,
+                      under.T.astype(float), levels=[0.5], colors="k", linewidths=0.8,
+                      linestyles="--")
+            fig.colorbar(im, ax=a, label="Δ area fraction", shrink=0.8)
+            a.set_title(title)
+            a.set_xlim(0.5 * xe[-1] * 1e6 - half, 0.5 * xe[-1] * 1e6 + half)
+            a.set_ylabel("z (µm)")
+        for a in axes:
+            a.set_xlabel("x (µm)")
         page.heading(f"{o.spec.name}: mode {m['mode']}")
         page.figure(fig, f"maps_{o.spec.name}", f"{o.spec.name}: broken bonds (red tensile, blue "
-                    "shear), σ₁ at the deepest point, change of local area fraction at the "
-                    "deepest point and at the end (what stays densified is compaction).")
+                    "shear), σ₁ at the deepest point; below, the top coat round the contact: "
+                    "change of local area fraction at the deepest point and at the end (what "
+                    "stays densified is compaction), dashed: the zone under the contact that "
+                    "the mode rule counts.")
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],

@@ -90,6 +90,7 @@ def test_damage_mode_rule():
     assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d, c) == "I"
     assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d, c) == "I"    # one short debond
     assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.0, d, c) == "none"        # undamaged
+    assert damage_mode(0.0, 200e-6, c * c, 0.0, 0.0, d, c) == "none"      # one cell, no bond broken
     assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.5 * d, d, c) == "I"       # one interface bond
 
 

@@ -303,14 +303,15 @@ def damage_mode(crack_depth_m: float, coat_m: float, compacted_area_m2: float,
     contact (one cell is at the level of a disc's border crossing), with the cracks
     in the upper half of the coat; bonds broken by the crushing that compacts are
     part of the mode, not against it;
-    I (near-surface cracking): otherwise, when anything is damaged;
-    none: no crack, no debonded interface bond and no compacted cell under the contact.
+    I (near-surface cracking): otherwise, when a bond broke;
+    none: no crack, no debonded interface bond and less than two compacted cells.
     """
-    if cracked_area_m2 <= 0.0 and compacted_area_m2 <= 0.0 and debond_m <= 0.0:
+    zone = compacted_area_m2 >= 2 * cell_m * cell_m * (1 - 1e-9)
+    if cracked_area_m2 <= 0.0 and debond_m <= 0.0 and not zone:
         return "none"
     if debond_m > 2 * d_particle_m or crack_depth_m > 0.75 * coat_m:
         return "III"
-    if compacted_area_m2 >= 2 * cell_m * cell_m * (1 - 1e-9) and crack_depth_m < 0.5 * coat_m:
+    if zone and crack_depth_m < 0.5 * coat_m:
         return "II"
     return "I"
 
