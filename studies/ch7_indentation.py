@@ -57,6 +57,11 @@ after the rebound, with 7 broken bonds, 90 % of them in the top 86 µm, and no
 debond.  The same impact on dense columns with the same strengths leaves one
 compacted cell (I); with the interface at x2 it debonds over 144 µm (III).  Both
 quasi-static indentations (R 200 and 50 µm, 20 µm deep, calibrated) are III.
+Mode II is at the edge of the rule: on two other disc packings (``seed_repeats``,
+pores redrawn) the same impact gives I (3,200 µm² densified at the deepest point,
+none left) and II (800 µm², two cells), so II in 2 of 3 packings.  Outside the
+study, on packing 1: 30 % pores compact 14,800 µm² but 90 % of the few cracks
+reach 140 µm (I by the rule), and 20 % pores at 50 m/s crack to 173 µm (III).
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
@@ -92,14 +97,28 @@ class IndentationStudyConfig(Config):
         doc="further materials for the impacts, as (name, column_strength_factor, "
             "interface_strength_factor, column_porosity): what the calibration does not fix")
 
+    seed_repeats: tuple[tuple[float, float, str], ...] = param(
+        ((200e-6, 30.0, "porous-columns"),),
+        doc="impacts repeated on other disc packings, as (ball radius m, speed m/s, material: "
+            "a name of impact_materials or 'calibrated')")
+    repeat_seeds: tuple[int, ...] = param((1, 2), doc="packing seeds of the repeats", ge=0)
+
     def validate(self) -> None:
         for m in self.impact_materials:
-            if len(m) != 4 or not isinstance(m[0], str):
+            if not isinstance(m[0], str):
                 raise ConfigError(f"IndentationStudyConfig.impact_materials: {m!r} is not "
                                   "(name, column_strength_factor, interface_strength_factor, "
                                   "column_porosity)")
             replace(self.scene, column_strength_factor=m[1], interface_strength_factor=m[2],
                     column_porosity=m[3])  # the scene's own checks name a bad value
+        names = {m[0] for m in self.impact_materials} | {"calibrated"}
+        for r, v, name in self.seed_repeats:
+            if (r, v) not in {tuple(i) for i in self.impacts}:
+                raise ConfigError(f"IndentationStudyConfig.seed_repeats: ({r!r}, {v!r}) is not "
+                                  "one of the impacts, the first packing's run to compare with")
+            if name not in names:
+                raise ConfigError(f"IndentationStudyConfig.seed_repeats: material {name!r} is "
+                                  f"not one of {sorted(names)}")
 
 
 def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
@@ -117,6 +136,14 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
                              mass_scale=1.0, column_strength_factor=fc,
                              interface_strength_factor=fi, column_porosity=phi))
              for name, fc, fi, phi in cfg.impact_materials for r, v in cfg.impacts]
+    mats = {name: dict(column_strength_factor=fc, interface_strength_factor=fi,
+                       column_porosity=phi) for name, fc, fi, phi in cfg.impact_materials}
+    mats["calibrated"] = {}
+    runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}-{name}-seed{seed}",
+                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
+                             mass_scale=1.0, packing_seed=seed, **mats[name]))
+             for r, v, name in cfg.seed_repeats for seed in cfg.repeat_seeds
+             if seed != cfg.scene.packing_seed]
     return runs
 
 
@@ -232,7 +259,9 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
-    impacts = [o for o in outcomes if o.metrics["kind"] == "impact"]
+    seed0 = cfg.scene.packing_seed
+    impacts = [o for o in outcomes
+               if o.metrics["kind"] == "impact" and o.spec.config.packing_seed == seed0]
     if impacts:
         def material(o):
             return (o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"],
@@ -287,6 +316,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                    [[R * 1e6, v, energy[(R, v)] * 1e3]
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
+        _seed_repeats(cfg, outcomes, impacts, material, label, page)
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:
@@ -312,6 +342,38 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 
 
+def _seed_repeats(cfg, outcomes, impacts, material, label, page) -> None:
+    """The repeated impacts on other disc packings beside the first: is the mode robust?"""
+    reps = [o for o in outcomes if o.metrics["kind"] == "impact" and o not in impacts]
+    rows, summary = [], []
+    for o0 in impacts:
+        key = (o0.metrics["indenter_radius_m"], o0.metrics["speed_m_per_s"], material(o0))
+        same = [o for o in reps if (o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"],
+                                    material(o)) == key]
+        if not same:
+            continue
+        group = [o0] + sorted(same, key=lambda o: o.spec.config.packing_seed)
+        for o in group:
+            m = o.metrics
+            rows.append([f"R{key[0] * 1e6:g} v{key[1]:g}, {label(key[2])}",
+                         o.spec.config.packing_seed,
+                         m["densified_contact_area_m2"] * 1e12,
+                         m["residual_densified_contact_area_m2"] * 1e12,
+                         m["crack_depth_90_m"] * 1e6, m["longest_debond_m"] * 1e6, m["mode"]])
+        modes = [o.metrics["mode"] for o in group]
+        summary.append(f"R{key[0] * 1e6:g} µm at {key[1]:g} m/s ({label(key[2])}): "
+                       f"{', '.join(modes)} over {len(group)} packings")
+    if rows:
+        page.table("The same impacts on other disc packings (packing_seed; the pores are "
+                   "redrawn with it)", ["impact, material", "packing seed",
+                                        "densified under the contact, deepest (µm²)",
+                                        "compacted under the contact, at the end (µm²)",
+                                        "90 % of cracks within (µm)", "longest debond (µm)",
+                                        "mode"], rows, csv_name="seed_repeats.csv")
+        page.text("Mode across packings: " + "; ".join(summary) + ".")
+        page.metrics["seed_repeats"] = summary
+
+
 STUDY = Study(
     name="ch7",
     title="Image-based 2D DEM: indentation and impact of an EB-PVD coating (SPEC §3)",
@@ -324,6 +386,7 @@ STUDY = Study(
                      "max_depth_m": 10e-6, "mass_scale": 100.0, "samples": 100},
            "quasistatic_radii_m": (100e-6, 25e-6),
            "impacts": ((10e-6, 20.0), (10e-6, 300.0), (50e-6, 10.0)),
-           "impact_materials": (("porous-columns", 10.0, 10.0, 0.2),)},
+           "impact_materials": (("porous-columns", 10.0, 10.0, 0.2),),
+           "seed_repeats": ((10e-6, 300.0, "porous-columns"),), "repeat_seeds": (1,)},
     description=__doc__,
 )

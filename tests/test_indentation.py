@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tbcrun.config import ConfigError
+from tbcrun.config import ConfigError, replace
 from yade_scripts.indentation import (IndentationConfig, area_fraction_grid, contact_zone,
                                       crack_depth_quantile_m, damage_mode, indenter_mass_factor,
                                       quick_config, sheet_thickness_m)
@@ -189,7 +189,8 @@ def test_ch7_quick_single_run(tmp_path):
     from studies.ch7_indentation import STUDY
     from tbcrun import run_study
 
-    cfg = STUDY.config(quick=True, data={"quasistatic_radii_m": [25e-6], "impacts": []})
+    cfg = STUDY.config(quick=True, data={"quasistatic_radii_m": [25e-6], "impacts": [],
+                                           "seed_repeats": []})
     out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
                     executor="inline", stream=io.StringIO())
     assert [o.status for o in out] == ["done"]
@@ -202,7 +203,7 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
 
     cfg = STUDY.config()
     runs = {r.name: r.config for r in design(cfg)}
-    impacts = {k: c for k, c in runs.items() if c.mode == "impact"}
+    impacts = {k: c for k, c in runs.items() if c.mode == "impact" and "-seed" not in k}
     assert len(impacts) == len(cfg.impacts) * (1 + len(cfg.impact_materials))
     assert all(c.mass_scale == 1.0 and c.indenter_mass == "plane_strain" for c in impacts.values())
     assert all(c.mass_scale == cfg.scene.mass_scale for c in runs.values() if c.mode == "quasistatic")
@@ -218,6 +219,15 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
             assert (var.indenter_radius_m, var.speed_m_per_s) == (r, v)
     with pytest.raises(ConfigError, match="column_porosity = 0.9"):
         STUDY.config(data={"impact_materials": [["x", 1.0, 2.0, 0.9]]})
+    # the repeats: the same impact and material on other packings, nothing else changed
+    (r, v, name), = cfg.seed_repeats
+    for seed in cfg.repeat_seeds:
+        rep = runs[f"impact-R{r * 1e6:g}um-v{v:g}-{name}-seed{seed}"]
+        assert rep == replace(impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"], packing_seed=seed)
+    with pytest.raises(ConfigError, match="material 'nope' is not one of"):
+        STUDY.config(data={"seed_repeats": [[200e-6, 30.0, "nope"]]})
+    with pytest.raises(ConfigError, match="is not one of the impacts"):
+        STUDY.config(data={"seed_repeats": [[100e-6, 30.0, "calibrated"]]})
 
 
 def test_ch7_fidelity_variants_are_the_stated_reductions():
