@@ -62,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--force", action="store_true",
                    help="rerun finished runs (earlier results are kept under attempts/)")
     r.add_argument("--rerun", action="append", default=[], metavar="GLOB",
-                   help="rerun the finished runs whose id matches GLOB (e.g. 'impact-*'), "
+                   help="rerun the finished runs whose name (or id) matches GLOB (e.g. 'impact-*'), "
                         "keeping earlier results under attempts/; repeatable")
     r.add_argument("--results", type=Path, default=Path("results"))
     r.add_argument("--reports", type=Path, default=Path("reports"))

@@ -220,6 +220,7 @@ def run_specs(
     results_root = Path(results_root)
     workers = workers or max(1, os.cpu_count() or 1)
     unique = list({s.run_id: s for s in specs}.values())
+
     def matches(spec: RunSpec, pattern: str) -> bool:
         return fnmatch.fnmatchcase(spec.name, pattern) or fnmatch.fnmatchcase(spec.run_id, pattern)
 
