@@ -104,11 +104,10 @@ class IndentationStudyConfig(Config):
     repeat_seeds: tuple[int, ...] = param((1, 2), doc="packing seeds of the repeats", ge=0)
 
     def validate(self) -> None:
-        for m in self.impact_materials:
-            if not isinstance(m[0], str):
-                raise ConfigError(f"IndentationStudyConfig.impact_materials: {m!r} is not "
-                                  "(name, column_strength_factor, interface_strength_factor, "
-                                  "column_porosity)")
+        for m in self.impact_materials:  # entry types and counts: checked by Config
+            if m[0] == "calibrated":
+                raise ConfigError("IndentationStudyConfig.impact_materials: 'calibrated' names "
+                                  "the calibrated material's impacts; choose another name")
             replace(self.scene, column_strength_factor=m[1], interface_strength_factor=m[2],
                     column_porosity=m[3])  # the scene's own checks name a bad value
         names = {m[0] for m in self.impact_materials} | {"calibrated"}
@@ -126,22 +125,19 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
                                                        indenter_radius_m=r))
             for r in cfg.quasistatic_radii_m]
     # impacts in physical time: density scaling would raise the impact stresses (see
-    # IndentationConfig.validate)
-    runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}",
-                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
-                             mass_scale=1.0))
-             for r, v in cfg.impacts]
-    runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}-{name}",
-                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
-                             mass_scale=1.0, column_strength_factor=fc,
-                             interface_strength_factor=fi, column_porosity=phi))
-             for name, fc, fi, phi in cfg.impact_materials for r, v in cfg.impacts]
-    mats = {name: dict(column_strength_factor=fc, interface_strength_factor=fi,
-                       column_porosity=phi) for name, fc, fi, phi in cfg.impact_materials}
-    mats["calibrated"] = {}
-    runs += [RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}-{name}-seed{seed}",
-                     replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
-                             mass_scale=1.0, packing_seed=seed, **mats[name]))
+    # IndentationConfig.validate); each material is the scene's bond factors and porosity
+    mats = {"calibrated": {}} | {
+        name: dict(column_strength_factor=fc, interface_strength_factor=fi, column_porosity=phi)
+        for name, fc, fi, phi in cfg.impact_materials}
+
+    def impact(r, v, name, suffix="", **over):
+        tag = "" if name == "calibrated" else f"-{name}"
+        return RunSpec(f"impact-R{r * 1e6:g}um-v{v:g}{tag}{suffix}",
+                       replace(cfg.scene, mode="impact", indenter_radius_m=r, speed_m_per_s=v,
+                               mass_scale=1.0, **mats[name], **over))
+
+    runs += [impact(r, v, name) for name in mats for r, v in cfg.impacts]
+    runs += [impact(r, v, name, f"-seed{seed}", packing_seed=seed)
              for r, v, name in cfg.seed_repeats for seed in cfg.repeat_seeds
              if seed != cfg.scene.packing_seed]
     return runs
@@ -267,6 +263,12 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
             return (o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"],
                     o.metrics["column_porosity"])
 
+        def shot(o):  # ball radius and speed
+            return o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]
+
+        def key(o):
+            return (*shot(o), material(o))
+
         def label(mat):
             return (f"columns x{mat[0]:g}, interface x{mat[1]:g}"
                     + (f", {100 * mat[2]:g} % pores" if mat[2] else ""))
@@ -303,11 +305,9 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     "(mode II needs its cracks above it and at least two compacted cells, "
                     f"√ area ≥ {np.sqrt(2) * 4 * cfg.scene.radius_m * 1e6:.0f} µm).")
         plt.close(fig)
-        shots = sorted({(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]) for o in impacts})
-        by = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"], material(o)): o
-              for o in impacts}
-        energy = {(o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]):
-                  o.metrics["impact_energy_J_per_m"] for o in impacts}
+        shots = sorted({shot(o) for o in impacts})
+        by = {key(o): o for o in impacts}
+        energy = {shot(o): o.metrics["impact_energy_J_per_m"] for o in impacts}
         page.table("Damage mode of each impact for each material (bond strength inside the "
                    "columns and across the interface, factors on the calibrated coating's; "
                    "share of column discs left out as pores)",
@@ -316,7 +316,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                    [[R * 1e6, v, energy[(R, v)] * 1e3]
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
-        _seed_repeats(cfg, outcomes, impacts, material, label, page)
+        _seed_repeats(outcomes, impacts, key, label, page)
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:
@@ -342,14 +342,16 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 
 
-def _seed_repeats(cfg, outcomes, impacts, material, label, page) -> None:
-    """The repeated impacts on other disc packings beside the first: is the mode robust?"""
+def _seed_repeats(outcomes, impacts, key_of, label, page) -> None:
+    """The repeated impacts on other disc packings beside the first: is the mode robust?
+
+    ``key_of(o)`` is (ball radius, speed, material) of a run.
+    """
     reps = [o for o in outcomes if o.metrics["kind"] == "impact" and o not in impacts]
     rows, summary = [], []
     for o0 in impacts:
-        key = (o0.metrics["indenter_radius_m"], o0.metrics["speed_m_per_s"], material(o0))
-        same = [o for o in reps if (o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"],
-                                    material(o)) == key]
+        key = key_of(o0)
+        same = [o for o in reps if key_of(o) == key]
         if not same:
             continue
         group = [o0] + sorted(same, key=lambda o: o.spec.config.packing_seed)

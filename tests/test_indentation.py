@@ -226,6 +226,8 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
         assert rep == replace(impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"], packing_seed=seed)
     with pytest.raises(ConfigError, match="material 'nope' is not one of"):
         STUDY.config(data={"seed_repeats": [[200e-6, 30.0, "nope"]]})
+    with pytest.raises(ConfigError, match="'calibrated' names the calibrated"):
+        STUDY.config(data={"impact_materials": [["calibrated", 10.0, 2.0, 0.0]]})
     with pytest.raises(ConfigError, match="is not one of the impacts"):
         STUDY.config(data={"seed_repeats": [[100e-6, 30.0, "calibrated"]]})
 

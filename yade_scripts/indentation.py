@@ -458,6 +458,13 @@ def run(cfg: IndentationConfig, workdir: str | Path,
         os.chdir(cwd)
 
 
+def _xz(ids) -> np.ndarray:
+    """Current (x, z) of the bodies ``ids``, m, as (n, 2)."""
+    from yade import O
+
+    return np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
+
+
 def _run(cfg: IndentationConfig, workdir: Path,
          progress: Callable[[float, str], None] | None) -> dict[str, object]:
     from yade import O
@@ -477,7 +484,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         duration = cfg.impact_duration_s
     n_steps = int(math.ceil(duration / O.dt))
     every = max(1, n_steps // cfg.samples)
-    xz0 = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
+    xz0 = _xz(ids)
     rad = np.array([O.bodies[i].shape.radius for i in ids])
     rec = {k: [] for k in ("t_s", "depth_m", "force_N")}
     deepest, snap = -np.inf, None
@@ -498,7 +505,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         if depth > deepest:
             deepest = depth
             snap = step
-            xz_deep = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
+            xz_deep = _xz(ids)
             z_ind_deep = O.bodies[ind].state.pos[2]
             if cfg.mode == "impact":  # the stress maps are of the deepest point, not the rebound
                 s1, vm = _stresses(ids)
@@ -514,7 +521,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         s1, vm = _stresses(ids)
     # after the rebound (impacts) or at the end of the stroke (quasi-static, where it is
     # the deepest point): what stays densified once the ball has left is compaction
-    xz_end = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in ids])
+    xz_end = _xz(ids)
     if scene["material"].law == "jcfpm":
         cracks = read_cracks(workdir / "cracks_indentation.txt", scene["bond_pos0"],
                              scene["bond_class"])
