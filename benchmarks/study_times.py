@@ -5,7 +5,11 @@ fresh temporary results folder, so nothing is reused, with the study's usual
 process pool, and writes the wall times beside the goals to
 ``benchmarks/results/study_times-<UTC time>.json``.
 
-    .venv/bin/python benchmarks/study_times.py [STUDY ...] [--full] [--workers 2]
+    .venv/bin/python benchmarks/study_times.py [STUDY ...] [--full] [--workers 2] [--keep]
+
+``--keep`` runs into the project's ``results/`` and ``reports/`` instead, so the timed matrix
+also gives the study's report; it refuses a study that already has a finished run there
+(a reused run would not be timed).
 
 Goals (issue tracker): DEM cutting quick matrix (ch6) within 10 min, full within 3 h;
 each SPH study (ch3, ch4, ch5) quick within 5 min, full within 3 h.
@@ -36,12 +40,15 @@ DEFAULT = ("crosscheck", "ch6", "ch7", "ch3", "ch4", "ch5")
 def main() -> None:
     from studies import REGISTRY
     from tbcrun import run_study
+    from tbcrun.runs import DONE, RunFolder
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("studies", nargs="*", default=list(DEFAULT),
                     help=f"studies to time (default: {' '.join(DEFAULT)})")
     ap.add_argument("--full", action="store_true", help="the full matrix instead of the quick one")
     ap.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1))
+    ap.add_argument("--keep", action="store_true",
+                    help="run into the project's results/ and reports/ (refused where a run is already finished)")
     a = ap.parse_args()
     unknown = [s for s in a.studies if s not in REGISTRY]
     if unknown:
@@ -51,11 +58,22 @@ def main() -> None:
     for name in a.studies:
         study = importlib.import_module(REGISTRY[name]).STUDY
         cfg = study.config(quick=not a.full)
-        with tempfile.TemporaryDirectory(prefix=f"bench-{name}-") as tmp:
+        if a.keep:
+            root = Path(__file__).resolve().parents[1]
+            done = [s.name for s in study.design(cfg) if RunFolder(root / "results", name, s).state() == DONE]
+            if done:
+                sys.exit(f"study_times --keep: {name} already has finished runs in results/ "
+                         f"({', '.join(done)}); they would be reused, not timed")
             t0 = time.perf_counter()
-            out = run_study(study, cfg, results_root=Path(tmp) / "r", reports_root=Path(tmp) / "p",
-                            workers=a.workers, stream=io.StringIO())
+            out = run_study(study, cfg, results_root=root / "results", reports_root=root / "reports",
+                            workers=a.workers, report_slug=name + ("" if a.full else "-quick"))
             wall = time.perf_counter() - t0
+        else:
+            with tempfile.TemporaryDirectory(prefix=f"bench-{name}-") as tmp:
+                t0 = time.perf_counter()
+                out = run_study(study, cfg, results_root=Path(tmp) / "r", reports_root=Path(tmp) / "p",
+                                workers=a.workers, stream=io.StringIO())
+                wall = time.perf_counter() - t0
         goal = GOALS_S.get(name, (None, None))[1 if a.full else 0]
         row = {"study": name, "fidelity": "full" if a.full else "quick", "runs": len(out),
                "failed": sum(not o.ok for o in out), "wall_s": wall,

@@ -66,20 +66,22 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
         if math.isclose(dx, cfg.scene.dx_m) and 200.0 in cfg.speeds_m_per_s and 0.0 in cfg.angles_deg:
             continue   # the matrix run is the point at the main resolution
         runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=200.0,
-                                                              frames=0)))
+                                                              frames=0),
+                            cost=(cfg.scene.dx_m / dx) ** 3))   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
     if cfg.ref3d:
         for d in (2, 3):
             runs.append(RunSpec(f"ref{d}d-v{cfg.ref3d_speed_m_per_s:g}",
                                 replace(cfg.scene, dim=d, dx_m=cfg.ref3d_dx_m, width_m=cfg.ref3d_width_m,
                                         depth_m=cfg.ref3d_depth_m, vx_m_per_s=0.0,
-                                        vz_m_per_s=cfg.ref3d_speed_m_per_s, frames=3)))
+                                        vz_m_per_s=cfg.ref3d_speed_m_per_s, frames=3),
+                                cost=5.0 if d == 3 else 1.0))
     if cfg.hertz:
         runs.append(RunSpec(f"hertz3d-v{cfg.hertz_speed_m_per_s:g}",
                             replace(cfg.scene, dim=3, dx_m=cfg.hertz_dx_m, width_m=cfg.ref3d_width_m,
                                     depth_m=cfg.ref3d_depth_m, coating_strength="elastic",
                                     vx_m_per_s=0.0, vz_m_per_s=cfg.hertz_speed_m_per_s,
                                     gap_m=0.05 * cfg.hertz_dx_m, t_contact_window_s=200e-9,
-                                    record_every=4, frames=3)))
+                                    record_every=4, frames=3), cost=5.0))
     return runs
 
 

@@ -53,10 +53,10 @@ def _n(wt, a):
 def design(cfg: AWJStudyConfig) -> list[RunSpec]:
     runs, names = [], set()
 
-    def add(name, c):
+    def add(name, c, cost=1.0):
         if name not in names:
             names.add(name)
-            runs.append(RunSpec(name, c))
+            runs.append(RunSpec(name, c, cost=cost))
 
     for wt in cfg.concentrations_wt_percent:
         add(_n(wt, 30.0), replace(cfg.scene, abrasive_wt_percent=wt, angle_deg=30.0))
@@ -68,7 +68,8 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
         add(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, abrasive_wt_percent=1.0, angle_deg=30.0, frames=0,
-                                            abrasive_diameter_m=cfg.scene.abrasive_diameter_m))
+                                            abrasive_diameter_m=cfg.scene.abrasive_diameter_m),
+            cost=(cfg.scene.dx_m / dx) ** 3)   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
     return runs
 
 

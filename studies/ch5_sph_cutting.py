@@ -69,14 +69,15 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
     for dx in cfg.resolution_dx_m:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
-        runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(ref, dx_m=dx, frames=0)))
+        runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(ref, dx_m=dx, frames=0),
+                            cost=(cfg.scene.dx_m / dx) ** 3))   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
     if cfg.mass_scale_check_s > 0 and not math.isclose(cfg.mass_scale_check_s, ref.mass_scale):
         runs.append(RunSpec(f"ms{cfg.mass_scale_check_s:g}", replace(ref, mass_scale=cfg.mass_scale_check_s, frames=0)))
     if cfg.column_bodies_check:
         runs.append(RunSpec("columns-" + ("continuum" if ref.column_bodies else "bodies"),
                             replace(ref, column_bodies=not ref.column_bodies, frames=2)))
     if cfg.ref3d:
-        runs.append(RunSpec("ref3d", replace(ref, dim=3, frames=2)))
+        runs.append(RunSpec("ref3d", replace(ref, dim=3, frames=2), cost=10.0))
     return runs
 
 

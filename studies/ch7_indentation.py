@@ -122,7 +122,7 @@ class IndentationStudyConfig(Config):
 
 def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
     runs = [RunSpec(f"indent-R{r * 1e6:g}um", replace(cfg.scene, mode="quasistatic",
-                                                       indenter_radius_m=r))
+                                                       indenter_radius_m=r), cost=10.0)  # full stroke
             for r in cfg.quasistatic_radii_m]
     # impacts in physical time: density scaling would raise the impact stresses (see
     # IndentationConfig.validate); each material is the scene's bond factors and porosity

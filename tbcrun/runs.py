@@ -21,12 +21,13 @@ import datetime as _dt
 import functools
 import hashlib
 import json
+import math
 import os
 import shutil
 import socket
 import time
 import traceback
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -46,17 +47,25 @@ def _now() -> str:
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One entry of a design matrix: a name, a resolved configuration and a seed."""
+    """One entry of a design matrix: a name, a resolved configuration and a seed.
+
+    ``cost`` is the run's expected cost relative to the others of its design (1 = typical). It
+    only orders the work: pending runs start most expensive first, so that a long run does not
+    start last and leave the other workers idle.  It is not part of the record or the hash.
+    """
 
     name: str
     config: Config
     seed: int = 0
+    cost: float = field(default=1.0, compare=False)
 
     def __post_init__(self) -> None:
         if not self.name or any(c in self.name for c in "/\\ \t\n"):
             raise ValueError(f"run name {self.name!r}: must be non-empty without slashes or spaces")
         if not isinstance(self.config, Config):
             raise TypeError(f"run {self.name}: config must be a tbcrun.config.Config")
+        if not (isinstance(self.cost, (int, float)) and math.isfinite(self.cost) and self.cost > 0):
+            raise ValueError(f"run {self.name}: cost {self.cost!r} must be a finite number > 0")
 
     def record(self) -> dict[str, Any]:
         """Name, configuration, seed and, where the configuration reads files, their data."""

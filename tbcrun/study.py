@@ -214,7 +214,7 @@ def run_specs(
     before the new one starts; ``force`` archives finished runs too, ``rerun`` (shell-style
     patterns of run names or ids, ``impact-*``) only those it matches.  A worker that
     dies is recorded as a failed run, never raised, so one bad run does not lose the
-    others of the batch.  The one implementation of reuse / archive / execute that
+    others of the batch.  Pending runs start in order of decreasing ``RunSpec.cost``.  The one implementation of reuse / archive / execute that
     :func:`run_study` and the calibration harness share.
     """
     results_root = Path(results_root)
@@ -256,6 +256,7 @@ def run_specs(
 
     if not pending:
         return batch
+    pending.sort(key=lambda s: -s.cost)  # longest first (stable: design order among equals)
     ex, close = make_executor(executor, min(workers, len(pending)), scheduler)
     try:
         if ex is None:

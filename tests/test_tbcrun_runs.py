@@ -143,6 +143,20 @@ def test_rerun_pattern_reruns_only_matching_runs(tmp_path):
         _run(tmp_path, Toy(xs=(1.0,)), rerun=("y*",))
 
 
+def test_pending_runs_start_most_expensive_first(tmp_path):
+    from tbcrun.study import run_specs
+
+    specs = [RunSpec("a", Point(x=1.0)), RunSpec("b", Point(x=2.0), cost=8.0),
+             RunSpec("c", Point(x=3.0)), RunSpec("d", Point(x=4.0), cost=0.5)]
+    CALLS.clear()
+    run_specs("toy", execute, specs, tmp_path, executor="inline", progress=None)
+    assert CALLS == [2.0, 1.0, 3.0, 4.0]   # by cost, design order among equals
+    assert specs[1].run_id == RunSpec("b", Point(x=2.0)).run_id   # cost is not in the hash
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="cost"):
+            RunSpec("e", Point(), cost=bad)
+
+
 def test_edited_config_is_detected(tmp_path):
     out = _run(tmp_path, Toy(xs=(1.0,)))
     cfg_file = out[0].folder.path / "config.json"
