@@ -14,7 +14,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch4 ch5 ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch4 ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -22,6 +22,7 @@ help:
 	@echo "  make ch3      – SPH particle impact (SPEC §4)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
+	@echo "  make ch5-convergence – ch5 plus its dx 1.25 um accuracy reference (reuses ch5's runs)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
@@ -95,6 +96,10 @@ ch4: setup
 
 ch5: setup
 	$(STUDY_RUN) ch5 --workers $(WORKERS)
+
+# ch5 with the dx 1.25 um accuracy reference added to its resolution series (reuses ch5's runs)
+ch5-convergence: setup
+	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]'
 
 calibrate: setup
 	cd $(ROOT) && $(PY) -m calibration run --workers $(WORKERS)

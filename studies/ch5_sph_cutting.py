@@ -46,7 +46,9 @@ class CuttingStudyConfig(Config):
     speeds_m_per_s: tuple[float, ...] = param((2.5, 5.0), unit="m/s", doc="cutting speeds", gt=0.0)
     edge_radii_m: tuple[float, ...] = param((0.0, 10e-6), unit="m", doc="edge radii", ge=0.0)
     rakes_deg: tuple[float, ...] = param((26.6, 11.6), unit="deg", doc="rake angles")
-    resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 1.25e-6), unit="m",
+    # dx 1.25 µm (about 2 h, 1 thread) is left to `make ch5-convergence`, which adds it to this
+    # series and reuses every finished run: with it the full matrix took about 3.5 h on 2 workers
+    resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6), unit="m",
                                                doc="dx of the resolution series (20 µm, 5 m/s, sharp, 26.6°)", gt=0.0)
     mass_scale_check_s: float = param(10.0, doc="rerun the reference case with this mass scale (0: no run)", ge=0.0)
     column_bodies_check: bool = param(True, doc="rerun the reference case with the other column_bodies")
@@ -212,9 +214,12 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
             page.figure(fig, "speed_accuracy", "Stable and peak F_x of the reference case against wall time, one "
                         "point per resolution.")
             plt.close(fig)
+            finest = min(o.metrics["dx_m"] for o in res)
             page.text("Chosen: quick dx = 5 µm (two particles per column diameter, 4–8 across the depth of cut: "
                       "pipeline and trends, ~10 s a run), full dx = 2.5 µm (four per column, 8–16 across the cut); "
-                      "dx = 1.25 µm (full series) is the accuracy reference.")
+                      + (f"dx = {finest * 1e6:g} µm is the accuracy reference." if finest < 2.5e-6 * 0.99 else
+                         "the accuracy reference dx = 1.25 µm (about 2 h) is run by `make ch5-convergence`, "
+                         "which reuses every run of this matrix."))
             metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], fx_stable_N_per_m=o.metrics["fx_stable_N_per_m"],
                                           fx_max_N_per_m=o.metrics["fx_max_N_per_m"], wall_s=o.metrics["engine_wall_s"])
                                      for o in res]
