@@ -40,7 +40,8 @@ x2 the calibrated coating's tensile strength (360 and 72 MPa);
 ``strong-interface``: x10 and x10; ``porous-columns``: x10 and x10 with 20 % of
 the column discs left out as pores (``IndentationConfig.column_porosity``).
 
-Measured at full fidelity (``make ch7``, 2026-12-14; CPU 30-260 s an impact):
+Measured at full fidelity (``make ch7``, 2026-12-14; CPU 30-260 s an impact), with
+the mode rule of 2026-12-16 (below):
 
 =================  ======  ==========  =============  ================  =============
 impact             mJ/m    calibrated  dense-columns  strong-interface  porous-columns
@@ -48,20 +49,31 @@ impact             mJ/m    calibrated  dense-columns  strong-interface  porous-c
 R 25 µm, 20 m/s       1.3  I           none           none              none
 R 25 µm, 300 m/s      302  III         I              I                 I
 R 200 µm, 10 m/s       21  III         none           none              none
-R 200 µm, 30 m/s      193  III         III            I                 **II**
+R 200 µm, 30 m/s      193  III         III            I                 I
 =================  ======  ==========  =============  ================  =============
 
-Mode II appears only with the porous columns: under the 200 µm ball at 30 m/s
-7,200 µm² densify at the deepest point and 1,600 µm² (4 cells) stay compacted
-after the rebound, with 7 broken bonds, 90 % of them in the top 86 µm, and no
-debond.  The same impact on dense columns with the same strengths leaves one
-compacted cell (I); with the interface at x2 it debonds over 144 µm (III).  Both
-quasi-static indentations (R 200 and 50 µm, 20 µm deep, calibrated) are III.
-Mode II is at the edge of the rule: on two other disc packings (``seed_repeats``,
-pores redrawn) the same impact gives I (3,200 µm² densified at the deepest point,
-none left) and II (800 µm², two cells), so II in 2 of 3 packings.  Outside the
-study, on packing 1: 30 % pores compact 14,800 µm² but 90 % of the few cracks
-reach 140 µm (I by the rule), and 20 % pores at 50 m/s crack to 173 µm (III).
+Only the porous-columns impact at R 200 µm, 30 m/s was rerun for the new rule: in
+the others a III comes from cracks or debond as before and a none broke no bond;
+an I could turn II only by losing 1 % of its contact zone's area, which no rerun
+came near.  Both quasi-static indentations (R 200 and 50 µm, 20 µm deep,
+calibrated) are III.  **Mode II is not produced.**  The rule of 2026-12-14 called the porous-columns
+impact R 200 µm at 30 m/s mode II on two of three packings, from two to four 20 µm
+cells whose area fraction stayed 0.05 above the initial one after the rebound.
+That was the noise of a grid fixed in space: on the same run, zones of the same
+size away from the contact hold cells up to 0.06 too, and the net change summed
+over the contact zone (-33 to +35 µm² on the three packings) is within that of
+the zones beside it (-42 to +32 µm²).  The rule now sums the material's own area
+change under the contact (Lagrangian, :func:`yade_scripts.indentation.material_area_change_m2`)
+and asks for a loss above three noise levels and 1 % of the zone's area.  Rerun
+with it (2026-12-16), that impact loses 79 µm² (noise 16 µm², 0.21 % of the
+37,067 µm² zone: about one disc's area of pores closed) on packing 0: mode I.
+Explored outside the study, packing 0, R 200 µm at 30 m/s: columns x2 with 20 %
+pores (interface x10) crush with 332 broken bonds and *dilate* by 449 µm² (III,
+cracks to 163 µm); dense columns x2 dilate by 106 µm² (III); 30 % pores leave
+loose discs that move through the whole coat (area fraction changes of ±0.6 far
+from the contact).  A bonded packing of rigid discs opens its cracks as it breaks:
+it has no mechanism by which crushed material fills the pores, which is what mode
+II's densification is.
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
@@ -78,9 +90,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geometry.microstructure import SUBSTRATE
 from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
-from yade_scripts.indentation import IndentationConfig, contact_zone
+from yade_scripts.indentation import (COMPACTION_MIN_FRACTION, IndentationConfig, contact_zone,
+                                      contact_zone_radius_m, triangle_area_change)
 
 
 @dataclass(frozen=True)
@@ -150,7 +164,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
     out = run(run_cfg, ctx.outdir, progress=ctx.progress)
     np.savez_compressed(ctx.outdir / "fields.npz",
                         **{k: out[k] for k in ("t_s", "depth_m", "force_N", "cracks", "xz0_m",
-                                               "xz_deepest_m", "radii_m", "sigma_1_Pa", "phi0",
+                                               "xz_deepest_m", "xz_end_m", "radii_m", "sigma_1_Pa", "phi0",
                                                "phi_deepest", "phi_end", "grid_x_m", "grid_z_m",
                                                "label")})
     keys = ("n_particles", "bonds", "interface_bonds", "broken_interface_bonds",
@@ -159,7 +173,8 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "max_depth_m", "max_force_N", "column_fraction_image", "dt_s", "steps",
             "engine_wall_s", "engine_cpu_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
             "impact_energy_J_per_m", "residual_densified_area_m2",
-            "residual_densified_contact_area_m2")
+            "residual_densified_contact_area_m2", "compaction_zone_area_m2", "compaction_deepest_m2",
+            "compaction_end_m2", "compaction_noise_m2")
     cr = out["cracks"]
     return {**{k: out[k] for k in keys},
             "tensile_cracks": int(np.sum(cr[:, 3] == 1)) if cr.size else 0,
@@ -224,33 +239,48 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         top = float(np.max(f["xz0_m"][:, 1] + f["radii_m"]))
         under = contact_zone(xe, ze, 0.5 * xe[-1], top, m["indenter_radius_m"], m["max_depth_m"])
         half = min(0.5 * xe[-1], 300e-6) * 1e6
-        for a, key, title in ((axes[2], "phi_deepest", "densification, deepest point"),
-                              (axes[3], "phi_end", "end of the stroke (= deepest)"
-                               if m["kind"] != "impact" else "after the rebound"
-                               if f["depth_m"][-1] < 0 else "end of the run, ball in contact")):
-            im = a.imshow((f[key] - f["phi0"]).T, origin="lower", cmap="PuOr", extent=extent,
-                          vmin=-0.2, vmax=0.2)
-            a.contour(0.5 * (xe[:-1] + xe[1:]) * 1e6, 0.5 * (ze[:-1] + ze[1:]) * 1e6,
-                      under.T.astype(float), levels=[0.5], colors="k", linewidths=0.8,
-                      linestyles="--")
-            fig.colorbar(im, ax=a, label="Δ area fraction", shrink=0.8)
-            a.set_title(title)
+        im = axes[2].imshow((f["phi_deepest"] - f["phi0"]).T, origin="lower", cmap="PuOr",
+                            extent=extent, vmin=-0.2, vmax=0.2)
+        axes[2].contour(0.5 * (xe[:-1] + xe[1:]) * 1e6, 0.5 * (ze[:-1] + ze[1:]) * 1e6,
+                        under.T.astype(float), levels=[0.5], colors="k", linewidths=0.8,
+                        linestyles="--")
+        fig.colorbar(im, ax=axes[2], label="Δ area fraction", shrink=0.8)
+        axes[2].set_title("densification (grid fixed in space), deepest point")
+        # what the mode rule measures: the material's own area change (Lagrangian)
+        coat = f["label"] != SUBSTRATE
+        tri, a0, da = triangle_area_change(f["xz0_m"][coat], f["xz_end_m"][coat], 6 * cfg.scene.radius_m)
+        p0 = f["xz0_m"][coat] * 1e6
+        tp = axes[3].tripcolor(p0[:, 0], p0[:, 1], tri, facecolors=-da / a0, cmap="PuOr",
+                               vmin=-0.2, vmax=0.2)
+        L = contact_zone_radius_m(m["indenter_radius_m"], m["max_depth_m"], float(xe[1] - xe[0]))
+        th = np.linspace(np.pi, 2 * np.pi, 100)
+        axes[3].plot(0.5 * xe[-1] * 1e6 + L * 1e6 * np.cos(th), top * 1e6 + L * 1e6 * np.sin(th),
+                     "k--", lw=0.8)
+        fig.colorbar(tp, ax=axes[3], label="area lost / initial area", shrink=0.8)
+        axes[3].set_title("material compaction, " + ("end of the stroke (= deepest)"
+                          if m["kind"] != "impact" else "after the rebound"
+                          if f["depth_m"][-1] < 0 else "end of the run, ball in contact"))
+        for a in axes[2:]:
             a.set_xlim(0.5 * xe[-1] * 1e6 - half, 0.5 * xe[-1] * 1e6 + half)
+            a.set_ylim(ze[0] * 1e6, ze[-1] * 1e6)
             a.set_ylabel("z (µm)")
         for a in axes:
             a.set_xlabel("x (µm)")
         page.heading(f"{o.spec.name}: mode {m['mode']}")
         page.figure(fig, f"maps_{o.spec.name}", f"{o.spec.name}: broken bonds (red tensile, blue "
                     "shear), σ₁ at the deepest point; below, the top coat round the contact: "
-                    "change of local area fraction at the deepest point and at the end (what "
-                    "stays densified is compaction), dashed: the zone under the contact that "
-                    "the mode rule counts.")
+                    "change of local area fraction on a grid fixed in space at the deepest point, "
+                    "and the area each triangle of discs has lost at the end (purple, as on the grid: "
+                    "compacted, orange: dilated; what is lost after the rebound is compaction); "
+                    "dashed: the zone under the contact that the mode rule sums.")
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
              o.metrics["max_force_N"], o.metrics["tensile_cracks"], o.metrics["shear_cracks"],
              o.metrics["max_crack_depth_m"] * 1e6, o.metrics["crack_depth_90_m"] * 1e6,
              o.metrics["densified_area_m2"] * 1e12, o.metrics["densified_contact_area_m2"] * 1e12,
-             o.metrics["residual_densified_contact_area_m2"] * 1e12,
+             o.metrics["compaction_deepest_m2"] * 1e12, o.metrics["compaction_end_m2"] * 1e12,
+             o.metrics["compaction_noise_m2"] * 1e12,
+             100 * o.metrics["compaction_end_m2"] / o.metrics["compaction_zone_area_m2"],
              o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
@@ -284,8 +314,6 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     label="90 % of cracks within (µm)")
             ax.plot(e, [o.metrics["longest_debond_m"] * 1e6 for o in sel], "s",
                     label="longest debond (µm)")
-            ax.plot(e, [np.sqrt(o.metrics["residual_densified_contact_area_m2"]) * 1e6
-                        for o in sel], "^", label="√(area compacted under the contact) (µm)")
             for o, x in zip(sel, e):
                 ax.annotate(f"R{o.metrics['indenter_radius_m'] * 1e6:g} v{o.metrics['speed_m_per_s']:g}: "
                             f"{o.metrics['mode']}", (x, o.metrics["crack_depth_90_m"] * 1e6),
@@ -302,8 +330,9 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     "per material (bond strengths inside the columns and across the interface, "
                     "as factors on the calibrated coating's, and the share of column discs left "
                     "out as pores); dashed: 3/4 of the top coat (mode III above), dotted: 1/2 "
-                    "(mode II needs its cracks above it and at least two compacted cells, "
-                    f"√ area ≥ {np.sqrt(2) * 4 * cfg.scene.radius_m * 1e6:.0f} µm).")
+                    "(mode II needs its cracks above it and the material under the contact "
+                    f"compacted by more than {100 * COMPACTION_MIN_FRACTION:g} % of the zone's "
+                    "area and three noise levels; the compaction is in the tables).")
         plt.close(fig)
         shots = sorted({shot(o) for o in impacts})
         by = {key(o): o for o in impacts}
@@ -320,11 +349,13 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:
-        dense = [o.spec.name for o in outcomes
-                 if o.metrics["residual_densified_contact_area_m2"] > 0]
-        page.note(f"Mode(s) not produced by this set: {', '.join(missing)}.  Runs with a "
-                  f"compacted cell under the contact at the end: {', '.join(dense) or 'none'} "
-                  "(their modes are in the table).")
+        most = max(outcomes, key=lambda o: o.metrics["compaction_end_m2"] / o.metrics["compaction_zone_area_m2"])
+        mm = most.metrics
+        page.note(f"Mode(s) not produced by this set: {', '.join(missing)}.  The most compacted "
+                  f"run, {most.spec.name}, lost {100 * mm['compaction_end_m2'] / mm['compaction_zone_area_m2']:.2f} % "
+                  f"of the area under the contact ({mm['compaction_end_m2'] * 1e12:.0f} µm², noise "
+                  f"{mm['compaction_noise_m2'] * 1e12:.0f} µm²); mode II needs "
+                  f"{100 * COMPACTION_MIN_FRACTION:g} % and three noise levels.")
     if len(outcomes) > 1 and len(modes) == 1:
         deep = np.mean([o.metrics["crack_depth_90_m"] for o in outcomes])
         page.note(f"Every run is classified mode {modes.pop()}: this set does not separate the "
@@ -334,7 +365,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     page.table("Runs and their damage mode (rule: yade_scripts/indentation.py, damage_mode)",
                ["run", "particles", "max depth (µm)", "max force (N)", "tensile", "shear",
                 "deepest crack (µm)", "90 % of cracks within (µm)", "densified area (µm²)",
-                "of it under the contact (µm²)", "compacted under the contact, at the end (µm²)",
+                "of it under the contact (µm²)", "material area lost under the contact, deepest (µm²)",
+                "lost at the end (µm²)", "its noise (µm²)", "lost at the end (% of the zone)",
                 "broken interface bonds",
                 "delaminated: broken fraction x width (µm)", "longest debond (µm)",
                 "impact energy (mJ/m)", "mode",
@@ -360,7 +392,7 @@ def _seed_repeats(outcomes, impacts, key_of, label, page) -> None:
             rows.append([f"R{key[0] * 1e6:g} v{key[1]:g}, {label(key[2])}",
                          o.spec.config.packing_seed,
                          m["densified_contact_area_m2"] * 1e12,
-                         m["residual_densified_contact_area_m2"] * 1e12,
+                         m["compaction_end_m2"] * 1e12, m["compaction_noise_m2"] * 1e12,
                          m["crack_depth_90_m"] * 1e6, m["longest_debond_m"] * 1e6, m["mode"]])
         modes = [o.metrics["mode"] for o in group]
         summary.append(f"R{key[0] * 1e6:g} µm at {key[1]:g} m/s ({label(key[2])}): "
@@ -368,8 +400,9 @@ def _seed_repeats(outcomes, impacts, key_of, label, page) -> None:
     if rows:
         page.table("The same impacts on other disc packings (packing_seed; the pores are "
                    "redrawn with it)", ["impact, material", "packing seed",
-                                        "densified under the contact, deepest (µm²)",
-                                        "compacted under the contact, at the end (µm²)",
+                                        "densified under the contact, deepest (µm², grid)",
+                                        "material area lost under the contact, end (µm²)",
+                                        "its noise (µm²)",
                                         "90 % of cracks within (µm)", "longest debond (µm)",
                                         "mode"], rows, csv_name="seed_repeats.csv")
         page.text("Mode across packings: " + "; ".join(summary) + ".")

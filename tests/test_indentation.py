@@ -10,6 +10,7 @@ import pytest
 from tbcrun.config import ConfigError, replace
 from yade_scripts.indentation import (IndentationConfig, area_fraction_grid, contact_zone,
                                       crack_depth_quantile_m, damage_mode, indenter_mass_factor,
+                                      material_area_change_m2,
                                       quick_config, sheet_thickness_m)
 
 
@@ -77,21 +78,62 @@ def test_contact_zone_radius():
     assert np.array_equal(z0, dist <= 20e-6)
 
 
+def _lattice(n=20, a=10e-6):
+    """Triangular lattice of n x n points, spacing a: every Delaunay triangle has area sqrt(3)/4 a²."""
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    return np.column_stack([(i + 0.5 * (j % 2)).ravel() * a, (j * math.sqrt(3) / 2).ravel() * a])
+
+
+def test_material_area_change_is_lagrangian():
+    p0 = _lattice()
+    c, L, edge = (100e-6, 160e-6), 60e-6, 15e-6
+    tri_area = math.sqrt(3) / 4 * 1e-10
+    # a rigid move (a dent of the whole block) loses no material area
+    moved = material_area_change_m2(p0, p0 + [3e-6, -7e-6], c, L, edge)
+    assert moved["change"] == pytest.approx(0.0, abs=1e-22) and moved["noise"] == pytest.approx(0.0, abs=1e-22)
+    # an affine compaction by 10 % in z scales every triangle by det F = 0.9
+    F = material_area_change_m2(p0, p0 * [1.0, 0.9], c, L, edge)
+    n_zone = round(F["area0"] / tri_area)
+    assert n_zone > 10 and F["area0"] == pytest.approx(n_zone * tri_area)
+    assert F["change"] == pytest.approx(-0.1 * F["area0"]) and F["noise"] == pytest.approx(0.0, abs=1e-22)
+    # the noise is the outside scatter times sqrt(N)
+    jitter = np.random.default_rng(1).normal(0.0, 0.3e-6, p0.shape)
+    far = np.hypot(p0[:, 0] - c[0], p0[:, 1] - c[1]) > L + 20e-6
+    J = material_area_change_m2(p0, p0 + jitter * far[:, None], c, L, edge)
+    assert J["change"] == pytest.approx(0.0, abs=1e-22) and J["noise"] > 0.01 * tri_area * math.sqrt(n_zone)
+    # triangles with an edge longer than max_edge (across a gap) are not material
+    whole = material_area_change_m2(p0, p0, c, 1.0, edge)["area0"]
+    assert whole == pytest.approx(2 * 19 * 19 * tri_area)             # 2 (n-1)² triangles
+    gap = p0 + np.where(p0[:, [0]] > 96e-6, 40e-6, 0.0) * [1.0, 0.0]  # split after column 9
+    G = material_area_change_m2(gap, gap, c, 1.0, edge)
+    assert G["area0"] == pytest.approx(whole - 2 * 19 * tri_area)    # the 38 across the gap go
+    with pytest.raises(ValueError, match="same discs"):
+        material_area_change_m2(p0, p0[:5], c, L, edge)
+
+
 def test_damage_mode_rule():
-    d, c = 10e-6, 20e-6                  # particle diameter, cell side
-    two = 2 * c * c                      # two compacted cells
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 3 * d, d, c) == "III"    # delamination
-    assert damage_mode(160e-6, 200e-6, two, 1e-9, 0.0, d, c) == "III"     # through-thickness cracks
-    assert damage_mode(20e-6, 200e-6, two, 1e-9, 3 * d, d, c) == "III"    # compacted, but debonded
-    assert damage_mode(50e-6, 200e-6, two, 4 * two, 0.0, d, c) == "II"    # crushing cracks count
-    assert damage_mode(0.0, 200e-6, two, 0.0, 0.0, d, c) == "II"          # compaction alone
-    assert damage_mode(120e-6, 200e-6, two, 1e-9, 0.0, d, c) == "I"       # cracks below mid-coat
-    assert damage_mode(20e-6, 200e-6, c * c, 1e-9, 0.0, d, c) == "I"      # one cell: not a zone
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 0.0, d, c) == "I"
-    assert damage_mode(20e-6, 200e-6, 0.0, 1e-9, 1.5 * d, d, c) == "I"    # one short debond
-    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.0, d, c) == "none"        # undamaged
-    assert damage_mode(0.0, 200e-6, c * c, 0.0, 0.0, d, c) == "none"      # one cell, no bond broken
-    assert damage_mode(0.0, 200e-6, 0.0, 0.0, 0.5 * d, d, c) == "I"       # one interface bond
+    d, coat, zone = 10e-6, 200e-6, 1e-8                    # particle diameter, top coat, zone area
+
+    def mode(depth=20e-6, n=5, comp=0.0, noise=1e-12, debond=0.0):
+        return damage_mode(crack_depth_m=depth, coat_m=coat, coat_cracks=n, compaction_m2=comp,
+                           compaction_noise_m2=noise, zone_area_m2=zone, debond_m=debond,
+                           d_particle_m=d)
+
+    big = 0.05 * zone                                      # 5 % of the zone lost, noise 1e-12
+    assert mode(debond=3 * d) == "III"                     # delamination
+    assert mode(depth=160e-6, comp=big) == "III"           # through-thickness cracks
+    assert mode(comp=big, debond=3 * d) == "III"           # compacted, but debonded
+    assert mode(depth=50e-6, n=300, comp=big) == "II"      # crushing cracks count
+    assert mode(depth=0.0, n=0, comp=big) == "II"          # compaction alone
+    assert mode(depth=120e-6, comp=big) == "I"             # cracks below mid-coat
+    assert mode(comp=0.005 * zone) == "I"                  # under 1 % of the zone: not compacted
+    assert mode(comp=big, noise=big / 2) == "I"            # within 3 noise levels: not compacted
+    assert mode(comp=-big) == "I"                          # dilation is not compaction
+    assert mode() == "I"
+    assert mode(debond=1.5 * d) == "I"                     # one short debond
+    assert mode(depth=0.0, n=0) == "none"                  # undamaged
+    assert mode(depth=0.0, n=0, comp=0.005 * zone) == "none"
+    assert mode(depth=0.0, n=0, debond=0.5 * d) == "I"     # one interface bond
 
 
 def test_crack_depth_quantile_ignores_a_few_deep_cracks():
@@ -152,6 +194,8 @@ def test_quick_indentation_records_every_crack(tmp_path):
     # quasi-static: the end of the stroke is the deepest point, so nothing has relaxed
     assert np.array_equal(out["phi_end"], out["phi_deepest"])
     assert out["residual_densified_contact_area_m2"] == out["densified_contact_area_m2"]
+    assert out["compaction_end_m2"] == out["compaction_deepest_m2"] and out["compaction_zone_area_m2"] > 0
+    assert np.array_equal(out["xz_end_m"], out["xz_deepest_m"])
     # the longest debond: at least one bond spacing once a bond broke, at most the width
     spacing = 300e-6 / out["interface_bonds"]
     if out["broken_interface_bonds"]:

@@ -32,8 +32,11 @@ the plane) is the same either way; quasi-static indentation is unaffected.
 Outputs (:func:`run`): force against depth, broken bonds with their position
 and type (tensile, shear; coating or interface), first principal stress per
 particle at the deepest point, local area fraction before, at the deepest point
-and at the end of the run (densification; what stays densified after an impact's
-rebound is compaction), interface damage (broken interface bonds, their fraction
+and at the end of the run (densification maps on a grid fixed in space), the
+compaction of the material under the contact (its Lagrangian area loss, from a
+triangulation of the disc centres, :func:`material_area_change_m2`: what is lost
+after an impact's rebound is compaction; a grid fixed in space would read the dent
+of the surface as its top cells emptying), interface damage (broken interface bonds, their fraction
 times the width as ``delaminated_length_m``, the longest contiguous debond), the
 damage mode (rule in :func:`damage_mode`) and ParaView files (:func:`write_paraview`).
 
@@ -278,40 +281,102 @@ def contact_zone(x_edges: np.ndarray, z_edges: np.ndarray, x_ball_m: float, top_
     """
     xc = 0.5 * (x_edges[:-1] + x_edges[1:])
     zc = 0.5 * (z_edges[:-1] + z_edges[1:])
-    a = math.sqrt(2.0 * ball_radius_m * max(depth_m, 0.0))
-    L = max(3.0 * a, 2.0 * float(x_edges[1] - x_edges[0]))
+    L = contact_zone_radius_m(ball_radius_m, depth_m, float(x_edges[1] - x_edges[0]))
     return np.hypot(xc[:, None] - x_ball_m, zc[None, :] - top_m) <= L
 
 
-def damage_mode(crack_depth_m: float, coat_m: float, compacted_area_m2: float,
-                cracked_area_m2: float, debond_m: float, d_particle_m: float,
-                cell_m: float) -> str:
+def contact_zone_radius_m(ball_radius_m: float, depth_m: float, cell_m: float) -> float:
+    """L = max(3 a, 2 cells), a = sqrt(2 R d): the radius of :func:`contact_zone` [m]."""
+    return max(3.0 * math.sqrt(2.0 * ball_radius_m * max(depth_m, 0.0)), 2.0 * cell_m)
+
+
+def material_area_change_m2(xz0_m: np.ndarray, xz_m: np.ndarray, centre_m: tuple[float, float],
+                            radius_m: float, max_edge_m: float) -> dict[str, float]:
+    """Lagrangian area change of the material under the contact, m² of the x–z plane.
+
+    The initial disc centres ``xz0_m`` are triangulated (Delaunay; triangles with an
+    edge longer than ``max_edge_m`` are dropped, so none spans the free surface or a
+    wide gap) and each triangle keeps its three discs, so its area at ``xz_m`` is that
+    of the same material: a dent of the free surface, which moves the material without
+    changing its area, does not count, unlike a density on a grid fixed in space, where
+    a dent reads as the top cells emptying.  The zone is the triangles whose initial
+    centroid lies within ``radius_m`` of ``centre_m``.
+
+    Returns ``area0`` (the zone's initial area), ``change`` (its area at ``xz_m`` minus
+    ``area0``; negative: the material has compacted, its pores and gaps closed) and
+    ``noise`` = s sqrt(N), s the standard deviation of the area change of the triangles
+    outside the zone and N the zone's triangle count (what the sum would scatter by with
+    the scatter seen away from the contact alone, e.g. the ringing after an impact).
+    """
+    tri, a0, d = triangle_area_change(xz0_m, xz_m, max_edge_m)
+    cen = np.asarray(xz0_m, float)[tri].mean(axis=1)
+    zone = np.hypot(cen[:, 0] - centre_m[0], cen[:, 1] - centre_m[1]) <= radius_m
+    s = float(np.std(d[~zone])) if (~zone).sum() > 1 else 0.0
+    return {"area0": float(np.sum(a0[zone])), "change": float(np.sum(d[zone])),
+            "noise": s * math.sqrt(int(zone.sum()))}
+
+
+def triangle_area_change(xz0_m: np.ndarray, xz_m: np.ndarray,
+                         max_edge_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The material triangles of :func:`material_area_change_m2` and their areas [m²]:
+    (vertex indices (k, 3), initial area, area at ``xz_m`` minus the initial one)."""
+    from scipy.spatial import Delaunay
+
+    p0 = np.asarray(xz0_m, float).reshape(-1, 2)
+    p1 = np.asarray(xz_m, float).reshape(-1, 2)
+    if p0.shape != p1.shape or len(p0) < 3:
+        raise ValueError(f"material_area_change_m2: positions {p0.shape} and {p1.shape}: "
+                         "need the same discs, at least three")
+    tri = Delaunay(p0).simplices
+
+    def signed(p):
+        a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+        return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+    a0 = signed(p0)
+    sign = np.sign(a0)
+    edge = np.max([np.hypot(*(p0[tri[:, i]] - p0[tri[:, (i + 1) % 3]]).T) for i in range(3)], axis=0)
+    keep = (edge <= max_edge_m) & (sign != 0)
+    return tri[keep], np.abs(a0[keep]), ((signed(p1) - a0) * sign)[keep]
+
+
+COMPACTION_MIN_FRACTION = 0.01   # of the contact zone's area, see damage_mode
+
+
+def damage_mode(*, crack_depth_m: float, coat_m: float, coat_cracks: int, compaction_m2: float,
+                compaction_noise_m2: float, zone_area_m2: float, debond_m: float,
+                d_particle_m: float) -> str:
     """Damage mode of SPEC §3 by a documented rule.
 
     ``crack_depth_m`` is the depth above which 90 % of the coating's cracks lie
-    (:func:`crack_depth_quantile_m`), ``debond_m`` the longest contiguous debond of
-    the interface (:func:`longest_debond_m`), so that isolated failures far from the
-    contact (stress-wave cracks, single interface bonds) do not decide the mode;
-    ``compacted_area_m2`` counts the cells under the contact (:func:`contact_zone`)
-    still densified at the end of the run, after an impact's rebound (at the end of
-    a quasi-static stroke, with the ball still pressed in, it is the densified zone
-    under load); ``cell_m`` is the side of those cells.
+    (:func:`crack_depth_quantile_m`), ``coat_cracks`` their number, ``debond_m`` the
+    longest contiguous debond of the interface (:func:`longest_debond_m`), so that
+    isolated failures far from the contact (stress-wave cracks, single interface bonds)
+    do not decide the mode.  ``compaction_m2`` is the area the coating's material under
+    the contact has lost at the end of the run (:func:`material_area_change_m2`, after
+    an impact's rebound; at the end of a quasi-static stroke, with the ball still
+    pressed in, it includes the elastic part), ``compaction_noise_m2`` its noise level
+    and ``zone_area_m2`` the initial area of that zone.
+
+    Compacted: the loss exceeds three times its noise and 1 % of the zone's area
+    (``COMPACTION_MIN_FRACTION``; the zone, of radius 3 a, holds its share of the
+    coating's 20-30 % pores and gaps, so 1 % is a twentieth or more of them closed).
+    Dilation (a negative loss: crushed material that opens its cracks) is not.
 
     III (foreign-object damage): the interface debonds over more than two particle
     diameters in one piece, or cracks run deeper than 3/4 of the top coat;
-    II (compaction under the contact): at least two cells compacted under the
-    contact (one cell is at the level of a disc's border crossing), with the cracks
-    in the upper half of the coat; bonds broken by the crushing that compacts are
-    part of the mode, not against it;
+    II (compaction under the contact): compacted, with the cracks in the upper half of
+    the coat (bonds broken by the crushing that compacts are part of the mode);
     I (near-surface cracking): otherwise, when a bond broke;
-    none: no crack, no debonded interface bond and less than two compacted cells.
+    none: no coating crack, no debonded interface bond and not compacted.
     """
-    zone = compacted_area_m2 >= 2 * cell_m * cell_m * (1 - 1e-9)
-    if cracked_area_m2 <= 0.0 and debond_m <= 0.0 and not zone:
+    compacted = (compaction_m2 > 3.0 * compaction_noise_m2
+                 and compaction_m2 > COMPACTION_MIN_FRACTION * zone_area_m2)
+    if coat_cracks == 0 and debond_m <= 0.0 and not compacted:
         return "none"
     if debond_m > 2 * d_particle_m or crack_depth_m > 0.75 * coat_m:
         return "III"
-    if zone and crack_depth_m < 0.5 * coat_m:
+    if compacted and crack_depth_m < 0.5 * coat_m:
         return "II"
     return "I"
 
@@ -538,6 +603,13 @@ def _run(cfg: IndentationConfig, workdir: Path,
     phi_end = area_fraction_grid(xz_end, rad, xe, ze)
     dens_end = (phi_end - phi0) > cfg.densified_threshold
     under = contact_zone(xe, ze, cfg.width_m / 2, top, R, deepest)
+    # compaction, Lagrangian: the area lost by the coating's material under the contact
+    from geometry.microstructure import SUBSTRATE
+
+    coat = np.asarray(scene["label"]) != SUBSTRATE
+    zone_args = ((cfg.width_m / 2, top), contact_zone_radius_m(R, deepest, cell), 6 * cfg.radius_m)
+    comp_deep = material_area_change_m2(xz0[coat], xz_deep[coat], *zone_args)
+    comp_end = material_area_change_m2(xz0[coat], xz_end[coat], *zone_args)
     coat_cracks = cracks[cracks[:, 2] == COATING] if cracks.size else cracks
     max_crack_depth = float(top - coat_cracks[:, 1].min()) if len(coat_cracks) else 0.0
     cracked_cells = 0
@@ -556,7 +628,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
     debond = longest_debond_m(itf_xz[:, 0], itf_broken)
     out = {k: np.asarray(v) for k, v in rec.items()}
     out.update({
-        "cracks": cracks, "xz0_m": xz0, "xz_deepest_m": xz_deep, "radii_m": rad,
+        "cracks": cracks, "xz0_m": xz0, "xz_deepest_m": xz_deep, "xz_end_m": xz_end, "radii_m": rad,
         "sigma_1_Pa": s1, "von_mises_Pa": vm, "phi0": phi0, "phi_deepest": phi1,
         "grid_x_m": xe, "grid_z_m": ze, "label": scene["label"],
         "n_particles": len(ids), "bonds": len(scene["bond_class"]),
@@ -570,6 +642,9 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "residual_densified_area_m2": float(dens_end.sum() * cell * cell),
         "residual_densified_contact_area_m2": float((dens_end & under).sum() * cell * cell),
         "cracked_area_m2": float(cracked_cells * cell * cell),
+        "compaction_zone_area_m2": comp_end["area0"],
+        "compaction_deepest_m2": -comp_deep["change"], "compaction_end_m2": -comp_end["change"],
+        "compaction_noise_m2": comp_end["noise"],
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
         "column_fraction_image": scene["column_fraction_image"],
         "dt_s": O.dt, "steps": O.iter, "engine_wall_s": time.perf_counter() - t_wall,
@@ -586,9 +661,11 @@ def _run(cfg: IndentationConfig, workdir: Path,
     })
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
                    (cfg.width_m / 2, z_ind_deep), R)
-    out["mode"] = damage_mode(out["crack_depth_90_m"], cfg.top_coat_thickness_m,
-                              out["residual_densified_contact_area_m2"], out["cracked_area_m2"],
-                              debond, 2 * cfg.radius_m, cell)
+    out["mode"] = damage_mode(crack_depth_m=out["crack_depth_90_m"], coat_m=cfg.top_coat_thickness_m,
+                              coat_cracks=len(coat_cracks), compaction_m2=out["compaction_end_m2"],
+                              compaction_noise_m2=out["compaction_noise_m2"],
+                              zone_area_m2=out["compaction_zone_area_m2"], debond_m=debond,
+                              d_particle_m=2 * cfg.radius_m)
     return out
 
 
