@@ -165,6 +165,17 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         page.figure(fig, "rate_vs_angle", "Erosion rate against angle (time scaling: R = ER ṁ) beside Zeng–Kim "
                     "with its efficiency C fitted (V_p clipped at 0).")
         plt.close(fig)
+        bad = [a for a, b in zip(ang, er_abr) if b <= 0.0]
+        if bad or not C > 0.0:
+            ratio = [w / by[_n(1.0, a)].metrics["eroded_mass_kg_per_m"] for a, w in zip(ang, er_w)]
+            grains = sorted({by[_n(1.0, a)].metrics["n_grains"] for a in ang})
+            page.note(f"The abrasive share is not resolved: the water-only runs erode {min(ratio):.0%}–"
+                      f"{max(ratio):.0%} of what the 1 wt % runs erode, and the share is ≤ 0 at "
+                      f"{', '.join(f'{a:g}°' for a in bad) or 'no angle'}; the fitted C = {C:.3g} is then "
+                      "not an efficiency of the abrasive. The window carries "
+                      f"{' or '.join(str(g) for g in grains)} grains, and the eroded criterion (density 2 % "
+                      "below the initial, or above the surface) also counts the coating the water alone damages.")
+            metrics["erosion_vs_angle_unresolved"] = {"angles_share_le_0_deg": bad, "water_over_total": ratio}
         page.table("Erosion rate against angle", ["angle (°)", "R total (kg/s)", "R abrasive share (kg/s)",
                                                   "Zeng–Kim C=1 (kg/s)", "Zeng–Kim fitted (kg/s)"],
                    [[a, t * mdot, b * mdot, z * mdot, C * z * mdot] for a, t, b, z in zip(ang, er_tot, er_abr, zk)],
