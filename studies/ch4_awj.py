@@ -16,6 +16,18 @@ rate is R = ER ṁ (kg/s); for the exposure series the water's and the abrasive'
 scaled separately (the window's water-to-abrasive ratio differs from the nominal one). For Zeng–Kim, R_ZK = C ρ ṁ (V_p + V_f)/m with the abrasive
 grain as a sphere of the disc diameter; C is fitted to the abrasive share
 ER_abr = (m_eroded − m_eroded, water only)/m_abr over the angles.
+
+Measured (full matrix, ``benchmarks/study_times.py ch4 --full --keep``, 2026-12-16): 11 runs
+in 87 min wall on 2 workers (goal 3 h; a third job shared the 2 cores most of the time), the
+dx 2.5 µm run 87 min of it (it now starts first), the matrix runs 5.4-11.4 min each. What the
+report shows is not yet a usable erosion result:
+
+* the water-only runs erode 89-110 % of what the 1 wt % runs erode (the window carries two
+  grains), so the abrasive share is <= 0 at 30° and 45° and Zeng–Kim's C is not identifiable;
+* the eroded mass halves with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5,
+  2.5 µm), the pit being 2-3 particle spacings deep at every resolution, and the pit profiles
+  are scattered eroded particles, not a crater: the eroded criterion marks the surface layer
+  the water hammer damages, one or two particles thick.
 """
 from __future__ import annotations
 
@@ -225,7 +237,22 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         page.text("Chosen: quick dx = 10 µm (20 particles across the jet, 4 across the 40 µm grain: pipeline "
                   "and trends, ~20–40 s a run), full dx = 5 µm (40 across the jet, 5 across a 25 µm grain); "
                   "dx = 2.5 µm (full series) is the accuracy reference.")
-        metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], ER=e, wall_s=x) for o, e, x in zip(res, er, w)]
+        page.table("Resolution series (1 wt %, 30°)", ["dx (µm)", "particles", "eroded (kg/m)", "ER (kg/kg)",
+                                                       "pit depth (µm)", "pit depth / dx", "wall (s, 1 thread)"],
+                   [[o.metrics["dx_m"] * 1e6, o.metrics["n_particles"], o.metrics["eroded_mass_kg_per_m"], e,
+                     o.metrics["pit_depth_m"] * 1e6, o.metrics["pit_depth_m"] / o.metrics["dx_m"], x]
+                    for o, e, x in zip(res, er, w)], csv_name="resolution.csv")
+        m2, m1 = (o.metrics["eroded_mass_kg_per_m"] for o in res[-2:])
+        if abs(m1 - m2) > 0.2 * abs(m2):
+            depth = [o.metrics["pit_depth_m"] / o.metrics["dx_m"] for o in res]
+            page.note(f"The eroded mass is not converged in dx: {m2:.3g} → {m1:.3g} kg/m "
+                      f"({m1 / m2 - 1:+.0%}) from dx {res[-2].metrics['dx_m'] * 1e6:g} to "
+                      f"{res[-1].metrics['dx_m'] * 1e6:g} µm, and the pit is {min(depth):.1f}–{max(depth):.1f} "
+                      "particle spacings deep at every resolution: the eroded layer is set by the particle size, "
+                      "so the eroded masses, rates and the fitted C of this page scale with dx.")
+        metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], ER=e, wall_s=x,
+                                      eroded_kg_per_m=o.metrics["eroded_mass_kg_per_m"],
+                                      pit_depth_m=o.metrics["pit_depth_m"]) for o, e, x in zip(res, er, w)]
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"} for o in outcomes}
 

@@ -52,11 +52,18 @@ R 200 µm, 10 m/s       21  III         none           none              none
 R 200 µm, 30 m/s      193  III         III            I                 I
 =================  ======  ==========  =============  ================  =============
 
-Only the porous-columns impact at R 200 µm, 30 m/s was rerun for the new rule: in
-the others a III comes from cracks or debond as before and a none broke no bond;
-an I could turn II only by losing 1 % of its contact zone's area, which no rerun
-came near.  Both quasi-static indentations (R 200 and 50 µm, 20 µm deep,
-calibrated) are III.  **Mode II is not produced.**  The rule of 2026-12-14 called the porous-columns
+Rerun for the new rule (2026-12-16, packing 0 unless said): every impact classed I
+(an I could turn II only by compaction), and the mode II candidate on all three
+packings; the IIIs come from cracks or debond as before and the nones broke no bond.
+Area lost under the contact after the rebound (negative: dilated), noise in
+brackets: calibrated R 25 µm at 20 m/s 0 µm² (0); R 25 µm at 300 m/s -94 (9)
+dense-columns, -94 (9) strong-interface, -169 (27) porous-columns; R 200 µm at
+30 m/s -18 (2) strong-interface and, porous-columns, +79 (16), -41 (11) and -29
+(21) µm² on packings 0, 1 and 2; 1 % of the zone is 21-26 µm² for the 25 µm ball
+and 237-384 µm² for the 200 µm one.  Both quasi-static indentations (R 200 and
+50 µm, 20 µm deep, calibrated) are III.
+
+**Mode II is not produced.**  The rule of 2026-12-14 called the porous-columns
 impact R 200 µm at 30 m/s mode II on two of three packings, from two to four 20 µm
 cells whose area fraction stayed 0.05 above the initial one after the rebound.
 That was the noise of a grid fixed in space: on the same run, zones of the same
@@ -65,8 +72,8 @@ over the contact zone (-33 to +35 µm² on the three packings) is within that of
 the zones beside it (-42 to +32 µm²).  The rule now sums the material's own area
 change under the contact (Lagrangian, :func:`yade_scripts.indentation.material_area_change_m2`)
 and asks for a loss above three noise levels and 1 % of the zone's area.  Rerun
-with it (2026-12-16), that impact loses 79 µm² (noise 16 µm², 0.21 % of the
-37,067 µm² zone: about one disc's area of pores closed) on packing 0: mode I.
+with it, that impact loses at most 79 µm² (noise 16 µm², 0.21 % of the 37,067 µm²
+zone: about one disc's area of pores closed): mode I on all three packings.
 Explored outside the study, packing 0, R 200 µm at 30 m/s: columns x2 with 20 %
 pores (interface x10) crush with 332 broken bonds and *dilate* by 449 µm² (III,
 cracks to 163 µm); dense columns x2 dilate by 106 µm² (III); 30 % pores leave
