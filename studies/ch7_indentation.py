@@ -197,6 +197,11 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
 
 
 def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
+    stale = [o.spec.name for o in outcomes if "compaction_end_m2" not in o.metrics]
+    if stale:  # finished before the scene measured compaction (the hash holds no code version)
+        raise ConfigError(f"ch7: {len(stale)} run(s) were made by an earlier version of the scene, "
+                          f"without the compaction the mode rule needs: rerun them with "
+                          + " ".join(f"--rerun '{n}'" for n in stale))
     import matplotlib
 
     matplotlib.use("Agg")

@@ -242,6 +242,16 @@ def test_ch7_quick_single_run(tmp_path):
     assert "maps_indent-R25um.png" in html and "force_depth.png" in html
 
 
+def test_ch7_report_refuses_runs_of_an_earlier_scene():
+    from types import SimpleNamespace
+
+    from studies.ch7_indentation import STUDY, report
+
+    old = SimpleNamespace(spec=SimpleNamespace(name="impact-R25um-v20"), metrics={"mode": "I"})
+    with pytest.raises(ConfigError, match="--rerun 'impact-R25um-v20'"):
+        report(STUDY.config(quick=True), [old], None)
+
+
 def test_ch7_design_impacts_in_physical_time_for_each_material():
     from studies.ch7_indentation import STUDY, design
 

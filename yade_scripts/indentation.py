@@ -36,9 +36,10 @@ and at the end of the run (densification maps on a grid fixed in space), the
 compaction of the material under the contact (its Lagrangian area loss, from a
 triangulation of the disc centres, :func:`material_area_change_m2`: what is lost
 after an impact's rebound is compaction; a grid fixed in space would read the dent
-of the surface as its top cells emptying), interface damage (broken interface bonds, their fraction
-times the width as ``delaminated_length_m``, the longest contiguous debond), the
-damage mode (rule in :func:`damage_mode`) and ParaView files (:func:`write_paraview`).
+of the surface as its top cells emptying), interface damage (broken interface
+bonds, their fraction times the width as ``delaminated_length_m``, the longest
+contiguous debond), the damage mode (rule in :func:`damage_mode`) and ParaView
+files (:func:`write_paraview`).
 
 Open in a session: ``bin/yade yade_scripts/indentation.py`` (quick-sized scene).
 """
@@ -359,8 +360,8 @@ def damage_mode(*, crack_depth_m: float, coat_m: float, coat_cracks: int, compac
     and ``zone_area_m2`` the initial area of that zone.
 
     Compacted: the loss exceeds three times its noise and 1 % of the zone's area
-    (``COMPACTION_MIN_FRACTION``; the zone, of radius 3 a, holds its share of the
-    coating's 20-30 % pores and gaps, so 1 % is a twentieth or more of them closed).
+    (``COMPACTION_MIN_FRACTION``; the discs cover 64 % of the top coat's area with dense
+    columns and 51 % with 20 % pores, so 1 % is 2-3 % of the void area closed).
     Dilation (a negative loss: crushed material that opens its cracks) is not.
 
     III (foreign-object damage): the interface debonds over more than two particle
