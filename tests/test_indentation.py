@@ -208,6 +208,9 @@ def test_quick_indentation_records_every_crack(tmp_path):
     assert np.allclose(deep.points[:, [0, 2]], out["xz_deepest_m"])
     assert np.allclose(deep.point_data["sigma_1_Pa"], out["sigma_1_Pa"])
     assert len(meshio.read(tmp_path / "cracks.vtu").points) == len(out["cracks"])
+    comp = meshio.read(tmp_path / "compaction_end.vtu")      # the material triangles at the end
+    lost = comp.cell_data["area_lost_fraction"][0]
+    assert len(lost) == len(comp.cells_dict["triangle"]) > 0 and np.all(np.isfinite(lost))
     ball = meshio.read(tmp_path / "indenter.vtu")
     # the ball's lowest point is the deepest depth below the initial top surface
     top = float(np.max(out["xz0_m"][:, 1] + out["radii_m"]))

@@ -661,7 +661,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
                                   if cfg.mode == "impact" else 0.0),
     })
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
-                   (cfg.width_m / 2, z_ind_deep), R)
+                   (cfg.width_m / 2, z_ind_deep), R, xz_end_m=xz_end, max_edge_m=6 * cfg.radius_m)
     out["mode"] = damage_mode(crack_depth_m=out["crack_depth_90_m"], coat_m=cfg.top_coat_thickness_m,
                               coat_cracks=len(coat_cracks), compaction_m2=out["compaction_end_m2"],
                               compaction_noise_m2=out["compaction_noise_m2"],
@@ -673,14 +673,17 @@ def _run(cfg: IndentationConfig, workdir: Path,
 def write_paraview(workdir: Path, xz0_m: np.ndarray, xz_deep_m: np.ndarray, radii_m: np.ndarray,
                    label: np.ndarray, sigma_1_Pa: np.ndarray, von_mises_Pa: np.ndarray,
                    cracks: np.ndarray, indenter_xz_m: tuple[float, float],
-                   indenter_radius_m: float) -> list[Path]:
+                   indenter_radius_m: float, xz_end_m: np.ndarray | None = None,
+                   max_edge_m: float | None = None) -> list[Path]:
     """ParaView files (VTU point clouds in the x–z plane, y = 0), for Glyph by radius_m.
 
     ``particles_initial.vtu`` and ``particles_deepest.vtu`` (label: 1 column,
     2 substrate; σ₁, von Mises and displacement at the deepest point),
     ``cracks.vtu`` (broken bonds where they were: type 1 tensile, 2 shear; class 0
-    coating, 1 interface, 2 substrate) and ``indenter.vtu`` (the ball at the deepest
-    point).
+    coating, 1 interface, 2 substrate), ``indenter.vtu`` (the ball at the deepest
+    point) and, given ``xz_end_m``, ``compaction_end.vtu``: the top coat's material
+    triangles (:func:`triangle_area_change`, edges up to ``max_edge_m``) at the end of
+    the run, with the share of its area each has lost (negative: dilated) as cell data.
     """
     import meshio
 
@@ -697,7 +700,19 @@ def write_paraview(workdir: Path, xz0_m: np.ndarray, xz_deep_m: np.ndarray, radi
     disp = np.column_stack([xz_deep_m[:, 0] - xz0_m[:, 0], np.zeros(len(xz0_m)),
                             xz_deep_m[:, 1] - xz0_m[:, 1]])
     cr = cracks if cracks.size else np.zeros((0, 4))
-    return [
+    out = []
+    if xz_end_m is not None:
+        from geometry.microstructure import SUBSTRATE
+
+        coat = np.asarray(label) != SUBSTRATE
+        tri, a0, da = triangle_area_change(xz0_m[coat], xz_end_m[coat], max_edge_m)
+        e = xz_end_m[coat]
+        path = workdir / "compaction_end.vtu"
+        meshio.write(path, meshio.Mesh(np.column_stack([e[:, 0], np.zeros(len(e)), e[:, 1]]),
+                                       [("triangle", tri)],
+                                       cell_data={"area_lost_fraction": [-da / a0]}))
+        out.append(path)
+    return out + [
         cloud("particles_initial.vtu", xz0_m, {"radius_m": radii_m, "label": lab}),
         cloud("particles_deepest.vtu", xz_deep_m, {"radius_m": radii_m, "label": lab,
                                                     "sigma_1_Pa": sigma_1_Pa,
