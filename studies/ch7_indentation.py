@@ -76,13 +76,17 @@ with it, that impact loses at most 79 µm² (noise 16 µm², 0.21 % of the 37,06
 zone: about one disc's area of pores closed): mode I on all three packings.
 Explored outside the study, packing 0, R 200 µm at 30 m/s: columns x2 with 20 %
 pores (interface x10) crush with 332 broken bonds and *dilate* by 449 µm² (III,
-cracks to 163 µm); dense columns x2 dilate by 106 µm² (III); 30 % pores leave
+cracks to 163 µm), and with the CohFrict bonds made ductile (``fragile = False``:
+cohesion kept after a shear failure) by 658 µm² (III); dense columns x2 dilate by
+106 µm² (III); 30 % pores leave
 loose discs that move through the whole coat (area fraction changes of ±0.6 far
 from the contact).  To repeat the first (with the calibrated impact beside it):
 ``python -m tbcrun run ch7 --set 'impact_materials=[["weak-porous", 2.0, 10.0, 0.2]]'
 --set 'impacts=[[200e-6, 30.0]]' --set 'seed_repeats=[]' --set 'quasistatic_radii_m=[]'``.
-A bonded packing of rigid discs opens its cracks as it breaks: it has no mechanism
-by which crushed material fills the pores, which is what mode II's densification is.
+A bonded packing of rigid discs opens its cracks as it breaks and dilates as it
+shears, brittle or ductile bonds alike: it has no mechanism by which crushed material
+fills the pores, which is what mode II's densification is (breakable agglomerates or a
+pore-collapse law would be one).
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
