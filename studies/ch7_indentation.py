@@ -6,8 +6,9 @@ ball fast, a large ball slow and faster) for the three damage modes of the
 erosion literature: I near-surface cracking, II compaction/densification, III
 foreign-object damage.  Each run writes force against depth, the broken-bond map
 coloured by type, the first-principal-stress map, the densified zone at the
-deepest point and after the rebound, and the interface damage; the mode is
-identified by the rule of :func:`yade_scripts.indentation.damage_mode`.
+deepest point, the material's compaction after the rebound and the interface
+damage; the mode is identified by the rule of
+:func:`yade_scripts.indentation.damage_mode`.
 
 The full fidelity is the SPEC domain (1028 µm wide, 200 µm top coat on 800 µm of
 substrate) with 5 µm particles (about 10^4) and density scaling x10, chosen from
@@ -32,10 +33,9 @@ from what the calibration does not fix.  Its targets are the strengths of the
 coating with its intercolumnar gaps, which this model resolves explicitly, so the
 columns themselves may be much stronger (dense 7YSZ fails at a few hundred MPa);
 EB-PVD adhesion strengths are usually reported above 60 MPa; and a dense disc
-packing has none of the 10-25 % intra-column porosity of EB-PVD columns, without
-which a bonded packing cannot compact (on dense columns the cells densified under
-the contact at the deepest point are elastic closure of the gaps and do not
-stay).  ``dense-columns``: bonds inside the columns x10 and across the interface
+packing has none of the 10-25 % intra-column porosity of EB-PVD columns, which
+``porous-columns`` adds (it does not make the packing compact either, see below).
+``dense-columns``: bonds inside the columns x10 and across the interface
 x2 the calibrated coating's tensile strength (360 and 72 MPa);
 ``strong-interface``: x10 and x10; ``porous-columns``: x10 and x10 with 20 % of
 the column discs left out as pores (``IndentationConfig.column_porosity``).

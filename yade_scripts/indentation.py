@@ -178,7 +178,9 @@ def column_pores(label: np.ndarray, porosity: float, seed: int) -> np.ndarray:
 
     A dense disc packing has no room to compact without breaking apart; EB-PVD columns
     hold 10-25 % feathery intra-column porosity, which is what collapses under a
-    contact (mode II).  One-disc pores are the finest the packing resolves.
+    contact (mode II).  One-disc pores are the finest the packing resolves.  Measured
+    (``studies/ch7_indentation.py``): with 20 % pores the bonded discs still dilate
+    when they crush, so the pores alone do not give mode II.
     """
     from geometry.microstructure import COLUMN
 
