@@ -17,6 +17,7 @@ each SPH study (ch3, ch4, ch5) quick within 5 min, full within 3 h.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import io
 import os
@@ -58,22 +59,21 @@ def main() -> None:
     for name in a.studies:
         study = importlib.import_module(REGISTRY[name]).STUDY
         cfg = study.config(quick=not a.full)
-        if a.keep:
-            root = Path(__file__).resolve().parents[1]
-            done = [s.name for s in study.design(cfg) if RunFolder(root / "results", name, s).state() == DONE]
-            if done:
-                sys.exit(f"study_times --keep: {name} already has finished runs in results/ "
-                         f"({', '.join(done)}); they would be reused, not timed")
+        with contextlib.ExitStack() as stack:
+            if a.keep:   # the project's folders, progress shown
+                root, stream = Path(__file__).resolve().parents[1], None
+                done = [s.name for s in study.design(cfg)
+                        if RunFolder(root / "results", name, s).state() == DONE]
+                if done:
+                    sys.exit(f"study_times --keep: {name} already has finished runs in results/ "
+                             f"({', '.join(done)}); they would be reused, not timed")
+            else:
+                root = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix=f"bench-{name}-")))
+                stream = io.StringIO()
             t0 = time.perf_counter()
             out = run_study(study, cfg, results_root=root / "results", reports_root=root / "reports",
-                            workers=a.workers, report_slug=name + ("" if a.full else "-quick"))
+                            workers=a.workers, stream=stream, report_slug=name + ("" if a.full else "-quick"))
             wall = time.perf_counter() - t0
-        else:
-            with tempfile.TemporaryDirectory(prefix=f"bench-{name}-") as tmp:
-                t0 = time.perf_counter()
-                out = run_study(study, cfg, results_root=Path(tmp) / "r", reports_root=Path(tmp) / "p",
-                                workers=a.workers, stream=io.StringIO())
-                wall = time.perf_counter() - t0
         goal = GOALS_S.get(name, (None, None))[1 if a.full else 0]
         row = {"study": name, "fidelity": "full" if a.full else "quick", "runs": len(out),
                "failed": sum(not o.ok for o in out), "wall_s": wall,

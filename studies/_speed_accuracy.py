@@ -3,7 +3,8 @@
 Shared by the fidelity studies (``ch6-fidelity``, ``ch7-fidelity``): the relative
 change of named scalar results against the first (most faithful) run, and the
 chart of wall time against that change from which a study's quick fidelity is
-chosen.
+chosen; and, for the resolution series of the SPH studies, the expected cost of a
+run at a finer spacing.
 """
 from __future__ import annotations
 
@@ -11,6 +12,12 @@ import math
 from typing import Callable, Mapping
 
 Quantity = Callable[[dict], float]
+
+
+def resolution_cost(dx_ref_m: float, dx_m: float, dim: int = 2) -> float:
+    """Expected cost of a run at spacing ``dx_m`` against one at ``dx_ref_m`` (``RunSpec.cost``):
+    particles scale as dx^-dim and, with the time step ∝ dx, steps as dx^-1."""
+    return (dx_ref_m / dx_m) ** (dim + 1)
 
 
 def relative_changes(outcomes, quantities: Mapping[str, Quantity]) -> list[dict]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.impact import ImpactConfig
+from studies._speed_accuracy import resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -67,7 +68,7 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
             continue   # the matrix run is the point at the main resolution
         runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=200.0,
                                                               frames=0),
-                            cost=(cfg.scene.dx_m / dx) ** 3))   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
+                            cost=resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.ref3d:
         for d in (2, 3):
             runs.append(RunSpec(f"ref{d}d-v{cfg.ref3d_speed_m_per_s:g}",

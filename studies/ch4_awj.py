@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.awj import AWJConfig
+from studies._speed_accuracy import resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -81,7 +82,7 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
             continue
         add(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, abrasive_wt_percent=1.0, angle_deg=30.0, frames=0,
                                             abrasive_diameter_m=cfg.scene.abrasive_diameter_m),
-            cost=(cfg.scene.dx_m / dx) ** 3)   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
+            cost=resolution_cost(cfg.scene.dx_m, dx))
     return runs
 
 

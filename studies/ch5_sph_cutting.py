@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.cutting_heat import CuttingConfig
+from studies._speed_accuracy import resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -72,7 +73,7 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
         runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(ref, dx_m=dx, frames=0),
-                            cost=(cfg.scene.dx_m / dx) ** 3))   # 2D: particles ∝ dx⁻², steps ∝ dx⁻¹
+                            cost=resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.mass_scale_check_s > 0 and not math.isclose(cfg.mass_scale_check_s, ref.mass_scale):
         runs.append(RunSpec(f"ms{cfg.mass_scale_check_s:g}", replace(ref, mass_scale=cfg.mass_scale_check_s, frames=0)))
     if cfg.column_bodies_check:

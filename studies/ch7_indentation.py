@@ -107,7 +107,7 @@ from geometry.microstructure import SUBSTRATE
 from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.indentation import (COMPACTION_MIN_FRACTION, IndentationConfig, contact_zone,
-                                      contact_zone_radius_m, triangle_area_change)
+                                      contact_zone_radius_m, material_edge_m, triangle_area_change)
 
 
 @dataclass(frozen=True)
@@ -266,7 +266,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         axes[2].set_title("densification (grid fixed in space), deepest point")
         # what the mode rule measures: the material's own area change (Lagrangian)
         coat = f["label"] != SUBSTRATE
-        tri, a0, da = triangle_area_change(f["xz0_m"][coat], f["xz_end_m"][coat], 6 * cfg.scene.radius_m)
+        tri, a0, da = triangle_area_change(f["xz0_m"][coat], f["xz_end_m"][coat],
+                                           material_edge_m(cfg.scene.radius_m))
         p0 = f["xz0_m"][coat] * 1e6
         tp = axes[3].tripcolor(p0[:, 0], p0[:, 1], tri, facecolors=-da / a0, cmap="PuOr",
                                vmin=-0.2, vmax=0.2)

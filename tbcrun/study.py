@@ -214,8 +214,9 @@ def run_specs(
     before the new one starts; ``force`` archives finished runs too, ``rerun`` (shell-style
     patterns of run names or ids, ``impact-*``) only those it matches.  A worker that
     dies is recorded as a failed run, never raised, so one bad run does not lose the
-    others of the batch.  Pending runs start in order of decreasing ``RunSpec.cost``.  The one implementation of reuse / archive / execute that
-    :func:`run_study` and the calibration harness share.
+    others of the batch.  Pending runs start in order of decreasing ``RunSpec.cost``.
+    The one implementation of reuse / archive / execute that :func:`run_study` and the
+    calibration harness share.
     """
     results_root = Path(results_root)
     workers = workers or max(1, os.cpu_count() or 1)

@@ -311,7 +311,12 @@ def material_area_change_m2(xz0_m: np.ndarray, xz_m: np.ndarray, centre_m: tuple
     outside the zone and N the zone's triangle count (what the sum would scatter by with
     the scatter seen away from the contact alone, e.g. the ringing after an impact).
     """
-    tri, a0, d = triangle_area_change(xz0_m, xz_m, max_edge_m)
+    return zone_area_change_m2(xz0_m, *triangle_area_change(xz0_m, xz_m, max_edge_m), centre_m, radius_m)
+
+
+def zone_area_change_m2(xz0_m: np.ndarray, tri: np.ndarray, a0: np.ndarray, d: np.ndarray,
+                        centre_m: tuple[float, float], radius_m: float) -> dict[str, float]:
+    """:func:`material_area_change_m2` from the triangles of :func:`triangle_area_change`."""
     cen = np.asarray(xz0_m, float)[tri].mean(axis=1)
     zone = np.hypot(cen[:, 0] - centre_m[0], cen[:, 1] - centre_m[1]) <= radius_m
     s = float(np.std(d[~zone])) if (~zone).sum() > 1 else 0.0
@@ -344,6 +349,12 @@ def triangle_area_change(xz0_m: np.ndarray, xz_m: np.ndarray,
 
 
 COMPACTION_MIN_FRACTION = 0.01   # of the contact zone's area, see damage_mode
+
+
+def material_edge_m(radius_m: float) -> float:
+    """Longest edge of a material triangle (:func:`triangle_area_change`): 6 particle radii,
+    which spans a one- or two-disc pore but not the free surface [m]."""
+    return 6.0 * radius_m
 
 
 def damage_mode(*, crack_depth_m: float, coat_m: float, coat_cracks: int, compaction_m2: float,
@@ -610,9 +621,11 @@ def _run(cfg: IndentationConfig, workdir: Path,
     from geometry.microstructure import SUBSTRATE
 
     coat = np.asarray(scene["label"]) != SUBSTRATE
-    zone_args = ((cfg.width_m / 2, top), contact_zone_radius_m(R, deepest, cell), 6 * cfg.radius_m)
-    comp_deep = material_area_change_m2(xz0[coat], xz_deep[coat], *zone_args)
-    comp_end = material_area_change_m2(xz0[coat], xz_end[coat], *zone_args)
+    zone = ((cfg.width_m / 2, top), contact_zone_radius_m(R, deepest, cell))
+    edge = material_edge_m(cfg.radius_m)
+    comp_deep = material_area_change_m2(xz0[coat], xz_deep[coat], *zone, edge)
+    tri_end, a0_end, d_end = triangle_area_change(xz0[coat], xz_end[coat], edge)
+    comp_end = zone_area_change_m2(xz0[coat], tri_end, a0_end, d_end, *zone)
     coat_cracks = cracks[cracks[:, 2] == COATING] if cracks.size else cracks
     max_crack_depth = float(top - coat_cracks[:, 1].min()) if len(coat_cracks) else 0.0
     cracked_cells = 0
@@ -663,7 +676,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
                                   if cfg.mode == "impact" else 0.0),
     })
     write_paraview(workdir, xz0, xz_deep, rad, scene["label"], s1, vm, cracks,
-                   (cfg.width_m / 2, z_ind_deep), R, xz_end_m=xz_end, max_edge_m=6 * cfg.radius_m)
+                   (cfg.width_m / 2, z_ind_deep), R,
+                   compaction_end=(xz_end[coat], tri_end, -d_end / a0_end))
     out["mode"] = damage_mode(crack_depth_m=out["crack_depth_90_m"], coat_m=cfg.top_coat_thickness_m,
                               coat_cracks=len(coat_cracks), compaction_m2=out["compaction_end_m2"],
                               compaction_noise_m2=out["compaction_noise_m2"],
@@ -675,17 +689,18 @@ def _run(cfg: IndentationConfig, workdir: Path,
 def write_paraview(workdir: Path, xz0_m: np.ndarray, xz_deep_m: np.ndarray, radii_m: np.ndarray,
                    label: np.ndarray, sigma_1_Pa: np.ndarray, von_mises_Pa: np.ndarray,
                    cracks: np.ndarray, indenter_xz_m: tuple[float, float],
-                   indenter_radius_m: float, xz_end_m: np.ndarray | None = None,
-                   max_edge_m: float | None = None) -> list[Path]:
+                   indenter_radius_m: float,
+                   compaction_end: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> list[Path]:
     """ParaView files (VTU point clouds in the x–z plane, y = 0), for Glyph by radius_m.
 
     ``particles_initial.vtu`` and ``particles_deepest.vtu`` (label: 1 column,
     2 substrate; σ₁, von Mises and displacement at the deepest point),
     ``cracks.vtu`` (broken bonds where they were: type 1 tensile, 2 shear; class 0
     coating, 1 interface, 2 substrate), ``indenter.vtu`` (the ball at the deepest
-    point) and, given ``xz_end_m``, ``compaction_end.vtu``: the top coat's material
-    triangles (:func:`triangle_area_change`, edges up to ``max_edge_m``) at the end of
-    the run, with the share of its area each has lost (negative: dilated) as cell data.
+    point) and, given ``compaction_end`` = (positions at the end, triangles, share of
+    its area each has lost) of the top coat's material triangles
+    (:func:`triangle_area_change`), ``compaction_end.vtu`` with that share as cell data
+    (negative: dilated).
     """
     import meshio
 
@@ -703,16 +718,11 @@ def write_paraview(workdir: Path, xz0_m: np.ndarray, xz_deep_m: np.ndarray, radi
                             xz_deep_m[:, 1] - xz0_m[:, 1]])
     cr = cracks if cracks.size else np.zeros((0, 4))
     out = []
-    if xz_end_m is not None:
-        from geometry.microstructure import SUBSTRATE
-
-        coat = np.asarray(label) != SUBSTRATE
-        tri, a0, da = triangle_area_change(xz0_m[coat], xz_end_m[coat], max_edge_m)
-        e = xz_end_m[coat]
+    if compaction_end is not None:
+        e, tri, lost = compaction_end
         path = workdir / "compaction_end.vtu"
         meshio.write(path, meshio.Mesh(np.column_stack([e[:, 0], np.zeros(len(e)), e[:, 1]]),
-                                       [("triangle", tri)],
-                                       cell_data={"area_lost_fraction": [-da / a0]}))
+                                       [("triangle", tri)], cell_data={"area_lost_fraction": [lost]}))
         out.append(path)
     return out + [
         cloud("particles_initial.vtu", xz0_m, {"radius_m": radii_m, "label": lab}),
