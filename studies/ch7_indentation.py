@@ -110,6 +110,12 @@ from yade_scripts.indentation import (COMPACTION_MIN_FRACTION, IndentationConfig
                                       contact_zone_radius_m, material_edge_m, triangle_area_change)
 
 
+# in-plane mean compressive stress at which the discs of "crushable-columns" crush (their
+# pores collapse: yade_scripts.indentation.crush_discs): the coating's uniaxial compressive
+# strength of SPEC §1, 510 MPa, which the calibrated bonds reproduce
+CRUSH_STRESS_PA = 510e6
+
+
 @dataclass(frozen=True)
 class IndentationStudyConfig(Config):
     scene: IndentationConfig = param(IndentationConfig(radius_m=5e-6, mass_scale=10.0))
@@ -118,14 +124,15 @@ class IndentationStudyConfig(Config):
     impacts: tuple[tuple[float, float], ...] = param(
         ((25e-6, 20.0), (25e-6, 300.0), (200e-6, 10.0), (200e-6, 30.0)),
         doc="impacts as (ball radius m, speed m/s)")
-    impact_materials: tuple[tuple[str, float, float, float], ...] = param(
-        (("dense-columns", 10.0, 2.0, 0.0), ("strong-interface", 10.0, 10.0, 0.0),
-         ("porous-columns", 10.0, 10.0, 0.2)),
+    impact_materials: tuple[tuple[str, float, float, float, float], ...] = param(
+        (("dense-columns", 10.0, 2.0, 0.0, 0.0), ("strong-interface", 10.0, 10.0, 0.0, 0.0),
+         ("porous-columns", 10.0, 10.0, 0.2, 0.0), ("crushable-columns", 10.0, 10.0, 0.2, CRUSH_STRESS_PA)),
         doc="further materials for the impacts, as (name, column_strength_factor, "
-            "interface_strength_factor, column_porosity): what the calibration does not fix")
+            "interface_strength_factor, column_porosity, crush_stress_Pa): what the calibration "
+            "does not fix; crush_stress_Pa 0: discs that never crush")
 
     seed_repeats: tuple[tuple[float, float, str], ...] = param(
-        ((200e-6, 30.0, "porous-columns"),),
+        ((200e-6, 30.0, "crushable-columns"),),
         doc="impacts repeated on other disc packings, as (ball radius m, speed m/s, material: "
             "a name of impact_materials or 'calibrated')")
     repeat_seeds: tuple[int, ...] = param((1, 2), doc="packing seeds of the repeats", ge=0)
@@ -136,7 +143,7 @@ class IndentationStudyConfig(Config):
                 raise ConfigError("IndentationStudyConfig.impact_materials: 'calibrated' names "
                                   "the calibrated material's impacts; choose another name")
             replace(self.scene, column_strength_factor=m[1], interface_strength_factor=m[2],
-                    column_porosity=m[3])  # the scene's own checks name a bad value
+                    column_porosity=m[3], crush_stress_Pa=m[4])  # the scene's checks name a bad value
         names = {m[0] for m in self.impact_materials} | {"calibrated"}
         for r, v, name in self.seed_repeats:
             if (r, v) not in {tuple(i) for i in self.impacts}:
@@ -154,8 +161,9 @@ def design(cfg: IndentationStudyConfig) -> list[RunSpec]:
     # impacts in physical time: density scaling would raise the impact stresses (see
     # IndentationConfig.validate); each material is the scene's bond factors and porosity
     mats = {"calibrated": {}} | {
-        name: dict(column_strength_factor=fc, interface_strength_factor=fi, column_porosity=phi)
-        for name, fc, fi, phi in cfg.impact_materials}
+        name: dict(column_strength_factor=fc, interface_strength_factor=fi, column_porosity=phi,
+                   crush_stress_Pa=sc)
+        for name, fc, fi, phi, sc in cfg.impact_materials}
 
     def impact(r, v, name, suffix="", **over):
         tag = "" if name == "calibrated" else f"-{name}"
@@ -179,7 +187,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
                         **{k: out[k] for k in ("t_s", "depth_m", "force_N", "cracks", "xz0_m",
                                                "xz_deepest_m", "xz_end_m", "radii_m", "sigma_1_Pa", "phi0",
                                                "phi_deepest", "phi_end", "grid_x_m", "grid_z_m",
-                                               "label")})
+                                               "label", "crushed_xz0_m")})
     keys = ("n_particles", "bonds", "interface_bonds", "broken_interface_bonds",
             "delaminated_length_m", "longest_debond_m", "max_crack_depth_m",
             "densified_area_m2", "densified_contact_area_m2", "cracked_area_m2",
@@ -187,7 +195,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "engine_wall_s", "engine_cpu_s", "mode", "indenter_mass_kg", "sheet_thickness_m", "crack_depth_90_m",
             "impact_energy_J_per_m", "residual_densified_area_m2",
             "residual_densified_contact_area_m2", "compaction_zone_area_m2", "compaction_deepest_m2",
-            "compaction_end_m2", "compaction_noise_m2")
+            "compaction_end_m2", "compaction_noise_m2", "crushed_discs")
     cr = out["cracks"]
     return {**{k: out[k] for k in keys},
             "tensile_cracks": int(np.sum(cr[:, 3] == 1)) if cr.size else 0,
@@ -196,6 +204,7 @@ def execute(run_cfg: IndentationConfig, ctx) -> dict:
             "column_strength_factor": run_cfg.column_strength_factor,
             "interface_strength_factor": run_cfg.interface_strength_factor,
             "column_porosity": run_cfg.column_porosity,
+            "crush_stress_Pa": run_cfg.crush_stress_Pa, "crush_porosity": run_cfg.crush_porosity,
             "kind": run_cfg.mode, "material": to_dict(out["material"]),
             "uncalibrated": run_cfg.params == ""}
 
@@ -276,6 +285,10 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         axes[3].plot(0.5 * xe[-1] * 1e6 + L * 1e6 * np.cos(th), top * 1e6 + L * 1e6 * np.sin(th),
                      "k--", lw=0.8)
         fig.colorbar(tp, ax=axes[3], label="area lost / initial area", shrink=0.8)
+        if "crushed_xz0_m" in f and len(f["crushed_xz0_m"]):
+            cx = f["crushed_xz0_m"] * 1e6
+            axes[3].scatter(cx[:, 0], cx[:, 1], s=4, c="k", marker=".", label="crushed discs")
+            axes[3].legend(fontsize=7, loc="lower right")
         axes[3].set_title("material compaction, " + ("end of the stroke (= deepest)"
                           if m["kind"] != "impact" else "after the rebound"
                           if f["depth_m"][-1] < 0 else "end of the run, ball in contact"))
@@ -290,7 +303,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     "shear), σ₁ at the deepest point; below, the top coat round the contact: "
                     "change of local area fraction on a grid fixed in space at the deepest point, "
                     "and the area each triangle of discs has lost at the end (purple, as on the grid: "
-                    "compacted, orange: dilated; what is lost after the rebound is compaction); "
+                    "compacted, orange: dilated; what is lost after the rebound is compaction; "
+                    "black dots: discs whose pores collapsed, where they started); "
                     "dashed: the zone under the contact that the mode rule sums.")
         plt.close(fig)
     rows = [[o.spec.name, o.metrics["n_particles"], o.metrics["max_depth_m"] * 1e6,
@@ -300,7 +314,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["compaction_deepest_m2"] * 1e12, o.metrics["compaction_end_m2"] * 1e12,
              o.metrics["compaction_noise_m2"] * 1e12,
              100 * o.metrics["compaction_end_m2"] / o.metrics["compaction_zone_area_m2"],
-             o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
+             o.metrics.get("crushed_discs", 0), o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
@@ -310,7 +324,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     if impacts:
         def material(o):
             return (o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"],
-                    o.metrics["column_porosity"])
+                    o.metrics["column_porosity"], o.metrics.get("crush_stress_Pa", 0.0))
 
         def shot(o):  # ball radius and speed
             return o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]
@@ -320,7 +334,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
 
         def label(mat):
             return (f"columns x{mat[0]:g}, interface x{mat[1]:g}"
-                    + (f", {100 * mat[2]:g} % pores" if mat[2] else ""))
+                    + (f", {100 * mat[2]:g} % pores" if mat[2] else "")
+                    + (f", crush at {mat[3] / 1e6:g} MPa" if mat[3] else ""))
 
         mats = sorted({material(o) for o in impacts})
         fig, axes = plt.subplots(1, len(mats), figsize=(5.2 * len(mats), 4), sharey=True,
@@ -386,7 +401,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                 "deepest crack (µm)", "90 % of cracks within (µm)", "densified area (µm²)",
                 "of it under the contact (µm²)", "material area lost under the contact, deepest (µm²)",
                 "lost at the end (µm²)", "its noise (µm²)", "lost at the end (% of the zone)",
-                "broken interface bonds",
+                "crushed discs", "broken interface bonds",
                 "delaminated: broken fraction x width (µm)", "longest debond (µm)",
                 "impact energy (mJ/m)", "mode",
                 "wall (s)"], rows, csv_name="runs.csv")
@@ -440,7 +455,7 @@ STUDY = Study(
                      "max_depth_m": 10e-6, "mass_scale": 100.0, "samples": 100},
            "quasistatic_radii_m": (100e-6, 25e-6),
            "impacts": ((10e-6, 20.0), (10e-6, 300.0), (50e-6, 10.0)),
-           "impact_materials": (("porous-columns", 10.0, 10.0, 0.2),),
-           "seed_repeats": ((10e-6, 300.0, "porous-columns"),), "repeat_seeds": (1,)},
+           "impact_materials": (("crushable-columns", 10.0, 10.0, 0.2, CRUSH_STRESS_PA),),
+           "seed_repeats": ((10e-6, 300.0, "crushable-columns"),), "repeat_seeds": (1,)},
     description=__doc__,
 )

@@ -269,13 +269,16 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
         assert (base.column_strength_factor, base.interface_strength_factor,
                 base.column_porosity) == (cfg.scene.column_strength_factor,
                                           cfg.scene.interface_strength_factor, 0.0)
-        for name, fc, fi, phi in cfg.impact_materials:
+        assert base.crush_stress_Pa == 0.0
+        for name, fc, fi, phi, sc in cfg.impact_materials:
             var = impacts[f"impact-R{r * 1e6:g}um-v{v:g}-{name}"]
             assert (var.column_strength_factor, var.interface_strength_factor,
-                    var.column_porosity) == (fc, fi, phi)
+                    var.column_porosity, var.crush_stress_Pa) == (fc, fi, phi, sc)
             assert (var.indenter_radius_m, var.speed_m_per_s) == (r, v)
     with pytest.raises(ConfigError, match="column_porosity = 0.9"):
-        STUDY.config(data={"impact_materials": [["x", 1.0, 2.0, 0.9]]})
+        STUDY.config(data={"impact_materials": [["x", 1.0, 2.0, 0.9, 0.0]]})
+    with pytest.raises(ConfigError, match="crush_stress_Pa = -1"):
+        STUDY.config(data={"impact_materials": [["x", 1.0, 2.0, 0.0, -1.0]]})
     # the repeats: the same impact and material on other packings, nothing else changed
     (r, v, name), = cfg.seed_repeats
     for seed in cfg.repeat_seeds:
@@ -284,7 +287,7 @@ def test_ch7_design_impacts_in_physical_time_for_each_material():
     with pytest.raises(ConfigError, match="material 'nope' is not one of"):
         STUDY.config(data={"seed_repeats": [[200e-6, 30.0, "nope"]]})
     with pytest.raises(ConfigError, match="'calibrated' names the calibrated"):
-        STUDY.config(data={"impact_materials": [["calibrated", 10.0, 2.0, 0.0]]})
+        STUDY.config(data={"impact_materials": [["calibrated", 10.0, 2.0, 0.0, 0.0]]})
     with pytest.raises(ConfigError, match="is not one of the impacts"):
         STUDY.config(data={"seed_repeats": [[100e-6, 30.0, "calibrated"]]})
 
@@ -416,3 +419,53 @@ def test_longest_debond_is_the_longest_contiguous_run():
     assert longest_debond_m(x, np.zeros(10, bool)) == 0.0
     every_other = np.arange(10) % 2 == 0
     assert longest_debond_m(x, every_other) == pytest.approx(2e-6)  # scattered: one spacing
+
+
+def test_crushed_radius_keeps_the_solid_share_of_the_area():
+    from yade_scripts.indentation import crushed_radius_m, in_plane_pressure_Pa
+
+    r = crushed_radius_m(np.array([2.5e-6, 5e-6]), 0.2)
+    assert np.allclose((r / [2.5e-6, 5e-6]) ** 2, 0.8, rtol=1e-15, atol=0)
+    assert crushed_radius_m(3e-6, 0.0) == 3e-6
+    with pytest.raises(ValueError, match="porosity"):
+        crushed_radius_m(3e-6, 1.0)
+    # YADE's per-particle stress is negative in compression; p > 0 compresses the disc
+    assert in_plane_pressure_Pa(-2e8, -4e8) == pytest.approx(3e8, rel=1e-15)
+    assert in_plane_pressure_Pa(1e8, -1e8) == 0.0
+
+
+@pytest.mark.yade
+def test_crushing_changes_nothing_until_a_disc_crushes(tmp_path):
+    from yade_scripts.indentation import run
+
+    base = run(quick_config(max_depth_m=4e-6), tmp_path / "off")
+    never = run(quick_config(max_depth_m=4e-6, crush_stress_Pa=1e30), tmp_path / "never")
+    assert never["crushed_discs"] == 0
+    assert np.array_equal(base["force_N"], never["force_N"])
+    assert np.array_equal(base["xz_end_m"], never["xz_end_m"])
+    assert np.array_equal(base["cracks"], never["cracks"])
+
+
+@pytest.mark.yade
+def test_crushed_discs_shrink_once_and_keep_their_mass(tmp_path):
+    from yade import O
+
+    from geometry.microstructure import SUBSTRATE
+    from yade_scripts.indentation import build, run
+
+    cfg = quick_config(max_depth_m=6e-6, crush_stress_Pa=2e8, crush_porosity=0.3)
+    mass0 = {i: O.bodies[i].state.mass for i in build(cfg)["ids"]}
+    out = run(cfg, tmp_path)
+    ids = sorted(mass0)
+    r_end = np.array([O.bodies[i].shape.radius for i in ids])
+    m_end = np.array([O.bodies[i].state.mass for i in ids])
+    r0 = out["radii_m"]
+    shrunk = r_end < r0
+    assert 0 < shrunk.sum() == out["crushed_discs"] < len(ids)
+    # once, to sqrt(1 - φ) of the initial radius; every other disc untouched; no mass lost
+    assert np.allclose(r_end[shrunk], r0[shrunk] * math.sqrt(0.7), rtol=1e-14, atol=0)
+    assert np.array_equal(r_end[~shrunk], r0[~shrunk])
+    assert np.array_equal(m_end, [mass0[i] for i in ids])
+    # only the top coat crushes
+    assert not np.any(shrunk & (np.asarray(out["label"]) == SUBSTRATE))
+    assert len(out["crushed_xz0_m"]) == out["crushed_discs"]

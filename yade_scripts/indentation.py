@@ -16,6 +16,18 @@ rotations; spheres keep their 3D mass and inertia):
   down at constant speed to a given depth (``mode="quasistatic"``) or hits the
   surface at a given speed (``mode="impact"``).
 
+Pore collapse (``crush_stress_Pa`` > 0, off by default).  Rigid discs cannot
+compact: a bonded packing opens cracks as it breaks and dilates as it shears.
+A crushable disc stands for porous column material (EB-PVD columns hold 10-25 %
+intra-column porosity): once its in-plane mean compressive stress
+(:func:`in_plane_pressure_Pa`, from YADE's per-particle stress, checked every
+force sample) exceeds ``crush_stress_Pa`` its pores collapse, once: its radius
+shrinks to keep 1 - ``crush_porosity`` of its area and its mass is kept
+(:func:`crush_discs`).  The shrinking unloads its bonds, which break when the
+contact law pulls them beyond their strength (they are counted as cracks), and
+the load pushes the neighbours into the space freed: the compaction measure
+then sees the material's area fall.
+
 Impactor mass (``indenter_mass``).  The model is one particle thick: each sphere
 of radius r stands for a disc of the same mass, i.e. of thickness 4r/3, and the
 sheet for a plane-strain slab of thickness t = sum r^3 / sum r^2 * 4/3 (mass per
@@ -112,6 +124,13 @@ class IndentationConfig(Config):
     samples: int = param(300, doc="force samples over the run", ge=20, le=100000)
     densified_threshold: float = param(0.05, doc="area-fraction rise that counts as densified",
                                        gt=0.0, lt=1.0)
+    # pore collapse (crushable discs, see crush_discs); 0: off
+    crush_stress_Pa: float = param(
+        0.0, unit="Pa", doc="in-plane mean compressive stress at which a coating disc's pores "
+        "collapse: its radius shrinks to keep (1 - crush_porosity) of its area, its mass is kept; "
+        "0: rigid discs that never crush", ge=0.0)
+    crush_porosity: float = param(0.2, doc="area share of a coating disc that is pore space and "
+                                  "collapses when it crushes", gt=0.0, lt=0.9)
 
     def inputs(self) -> dict:
         """The calibrated material and the image this scene reads (part of the run's identity)."""
@@ -351,6 +370,49 @@ def triangle_area_change(xz0_m: np.ndarray, xz_m: np.ndarray,
 COMPACTION_MIN_FRACTION = 0.01   # of the contact zone's area, see damage_mode
 
 
+def crushed_radius_m(radius_m, porosity: float):
+    """Radius of a disc whose pore share ``porosity`` of its area has collapsed: r sqrt(1 - φ) [m]."""
+    if not 0.0 <= porosity < 1.0:
+        raise ValueError(f"crushed_radius_m: porosity {porosity!r} must lie in [0, 1)")
+    return np.asarray(radius_m, float) * math.sqrt(1.0 - porosity)
+
+
+def in_plane_pressure_Pa(stress_xx_Pa, stress_zz_Pa):
+    """Mean compressive stress in the x–z plane, p = -(σ_xx + σ_zz) / 2 [Pa], from YADE's
+    per-particle (Love–Weber) stress, negative in compression: p > 0 compresses the disc.
+    The sheet is one particle thick and free in y, so σ_yy carries nothing and is left out."""
+    return -0.5 * (np.asarray(stress_xx_Pa, float) + np.asarray(stress_zz_Pa, float))
+
+
+def crush_discs(ids, radius0_m: np.ndarray, crushed: np.ndarray, stress_Pa: float,
+                porosity: float) -> int:
+    """Pore collapse: every coating disc of ``ids`` not yet ``crushed`` whose in-plane mean
+    compressive stress exceeds ``stress_Pa`` shrinks once to :func:`crushed_radius_m` of
+    its initial radius, keeping its mass (its density rises by 1 / (1 - φ)); its inertia
+    follows the new radius.  The bonds of a crushed disc are left to the contact law: the
+    smaller radius unloads them and they break when pulled beyond their strength, so the
+    crushed material turns loose and the load pushes the neighbours into the space freed.
+    ``crushed`` (bool per entry of ``ids``) is updated in place; returns the number crushed now.
+    """
+    from yade import O
+    from yade.utils import bodyStressTensors
+
+    tens = bodyStressTensors()
+    todo = np.nonzero(~crushed)[0]
+    if not len(todo):
+        return 0
+    sxx = np.array([tens[ids[k]][0, 0] for k in todo])
+    szz = np.array([tens[ids[k]][2, 2] for k in todo])
+    hit = todo[in_plane_pressure_Pa(sxx, szz) > stress_Pa]
+    for k in hit:
+        b = O.bodies[ids[k]]
+        r = float(crushed_radius_m(radius0_m[k], porosity))
+        b.shape.radius = r
+        b.state.inertia = (0.4 * b.state.mass * r * r,) * 3
+    crushed[hit] = True
+    return len(hit)
+
+
 def material_edge_m(radius_m: float) -> float:
     """Longest edge of a material triangle (:func:`triangle_area_change`): 6 particle radii,
     which spans a one- or two-disc pore but not the free surface [m]."""
@@ -565,6 +627,11 @@ def _run(cfg: IndentationConfig, workdir: Path,
     every = max(1, n_steps // cfg.samples)
     xz0 = _xz(ids)
     rad = np.array([O.bodies[i].shape.radius for i in ids])
+    from geometry.microstructure import SUBSTRATE
+
+    coat = np.asarray(scene["label"]) != SUBSTRATE
+    coat_ids = [i for i, c in zip(ids, coat) if c]
+    crushed = np.zeros(len(coat_ids), bool)
     rec = {k: [] for k in ("t_s", "depth_m", "force_N")}
     deepest, snap = -np.inf, None
     step = 0
@@ -572,6 +639,8 @@ def _run(cfg: IndentationConfig, workdir: Path,
         k = min(every, n_steps - step)
         O.run(k, True)
         step += k
+        if cfg.crush_stress_Pa > 0:
+            crush_discs(coat_ids, rad[coat], crushed, cfg.crush_stress_Pa, cfg.crush_porosity)
         depth = top - (O.bodies[ind].state.pos[2] - R)
         fz = O.forces.f(ind)[2]
         if not np.isfinite(fz):
@@ -618,9 +687,6 @@ def _run(cfg: IndentationConfig, workdir: Path,
     dens_end = (phi_end - phi0) > cfg.densified_threshold
     under = contact_zone(xe, ze, cfg.width_m / 2, top, R, deepest)
     # compaction, Lagrangian: the area lost by the coating's material under the contact
-    from geometry.microstructure import SUBSTRATE
-
-    coat = np.asarray(scene["label"]) != SUBSTRATE
     zone = ((cfg.width_m / 2, top), contact_zone_radius_m(R, deepest, cell))
     edge = material_edge_m(cfg.radius_m)
     comp_deep = material_area_change_m2(xz0[coat], xz_deep[coat], *zone, edge)
@@ -661,6 +727,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         "compaction_zone_area_m2": comp_end["area0"],
         "compaction_deepest_m2": -comp_deep["change"], "compaction_end_m2": -comp_end["change"],
         "compaction_noise_m2": comp_end["noise"],
+        "crushed_discs": int(crushed.sum()), "crushed_xz0_m": xz0[coat][crushed],  # where they started
         "max_depth_m": float(deepest), "max_force_N": float(np.max(out["force_N"])),
         "column_fraction_image": scene["column_fraction_image"],
         "dt_s": O.dt, "steps": O.iter, "engine_wall_s": time.perf_counter() - t_wall,
