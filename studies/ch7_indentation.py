@@ -38,7 +38,8 @@ packing has none of the 10-25 % intra-column porosity of EB-PVD columns, which
 ``dense-columns``: bonds inside the columns x10 and across the interface
 x2 the calibrated coating's tensile strength (360 and 72 MPa);
 ``strong-interface``: x10 and x10; ``porous-columns``: x10 and x10 with 20 % of
-the column discs left out as pores (``IndentationConfig.column_porosity``).
+the column discs left out as pores (``IndentationConfig.column_porosity``);
+``crushable-columns``: porous-columns whose discs crush (pore collapse, below).
 
 Measured at full fidelity (``make ch7``, 2026-12-14; CPU 30-260 s an impact), with
 the mode rule of 2026-12-16 (below):
@@ -63,7 +64,7 @@ dense-columns, -94 (9) strong-interface, -169 (27) porous-columns; R 200 µm at
 and 237-384 µm² for the 200 µm one.  Both quasi-static indentations (R 200 and
 50 µm, 20 µm deep, calibrated) are III.
 
-**Mode II is not produced.**  The rule of 2026-12-14 called the porous-columns
+**Mode II needs pore collapse.**  The rule of 2026-12-14 called the porous-columns
 impact R 200 µm at 30 m/s mode II on two of three packings, from two to four 20 µm
 cells whose area fraction stayed 0.05 above the initial one after the rebound.
 That was the noise of a grid fixed in space: on the same run, zones of the same
@@ -78,15 +79,29 @@ Explored outside the study, packing 0, R 200 µm at 30 m/s: columns x2 with 20 %
 pores (interface x10) crush with 332 broken bonds and *dilate* by 449 µm² (III,
 cracks to 163 µm), and with the CohFrict bonds made ductile (``fragile = False``:
 cohesion kept after a shear failure) by 658 µm² (III); dense columns x2 dilate by
-106 µm² (III); 30 % pores leave
-loose discs that move through the whole coat (area fraction changes of ±0.6 far
-from the contact).  To repeat the first (with the calibrated impact beside it):
-``python -m tbcrun run ch7 --set 'impact_materials=[["weak-porous", 2.0, 10.0, 0.2]]'
---set 'impacts=[[200e-6, 30.0]]' --set 'seed_repeats=[]' --set 'quasistatic_radii_m=[]'``.
-A bonded packing of rigid discs opens its cracks as it breaks and dilates as it
-shears, brittle or ductile bonds alike: it has no mechanism by which crushed material
-fills the pores, which is what mode II's densification is (breakable agglomerates or a
-pore-collapse law would be one).
+106 µm² (III); 30 % pores leave loose discs that move through the whole coat (area
+fraction changes of ±0.6 far from the contact).  A bonded packing of rigid discs
+opens its cracks as it breaks and dilates as it shears, brittle or ductile bonds
+alike: nothing in it lets crushed material fill the pores, which is what mode II's
+densification is.
+
+So the scene has crushable discs (``IndentationConfig.crush_stress_Pa``,
+:func:`yade_scripts.indentation.crush_discs`): a coating disc whose in-plane mean
+compressive stress exceeds the crush stress loses its pore share of area (radius
+x sqrt(1 - 0.2), mass kept), its bonds unload and break, and the load pushes the
+material into the space.  ``crushable-columns`` is porous-columns with the crush
+stress set to the coating's uniaxial compressive strength (SPEC, 510 MPa), not
+tuned.  Sweep, R 200 µm at 30 m/s, packing 0, 2026-12-16 (crush stress: discs
+crushed, area lost after the rebound with noise, share of the zone, mode):
+strong-interface (no pores) 1 GPa: 12, -268 µm² (1), I; 0.5 GPa: 31, +98 µm² (1),
+0.17 %, I; 0.25 GPa: 65, +1794 µm² (2), 1.9 %, II; porous-columns (20 % pores) at
+0.5 GPa: 23, +1925 µm² (2), 2.2 % of the 86,398 µm² zone, II (90 % of cracks within
+53 µm, longest debond 14 µm), where the same material without crushing lost 79 µm²
+(mode I).  The crushed discs' own pores are a small part of that (23 x 0.2 x
+π (5 µm)² = 361 µm²): crushing unlocks the pores around them.  To repeat one (with
+the calibrated impact beside it): ``python -m tbcrun run ch7 --set
+'impact_materials=[["crush-250MPa", 10.0, 10.0, 0.0, 2.5e8]]' --set 'impacts=[[200e-6,
+30.0]]' --set 'seed_repeats=[]' --set 'quasistatic_radii_m=[]'``.
 
 The quick fidelity (``make demo``) is chosen from ``ch7-fidelity``: it keeps
 the 5 µm particles (10 µm ones raise the indentation force per unit thickness
