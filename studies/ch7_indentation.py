@@ -86,7 +86,7 @@ alike: nothing in it lets crushed material fill the pores, which is what mode II
 densification is.
 
 So the scene has crushable discs (``IndentationConfig.crush_stress_Pa``,
-:func:`yade_scripts.indentation.crush_discs`): a coating disc whose in-plane mean
+:func:`yade_scripts.bonded_material.crush_discs`): a coating disc whose in-plane mean
 compressive stress exceeds the crush stress loses its pore share of area (radius
 x sqrt(1 - 0.2), mass kept), its bonds unload and break, and the load pushes the
 material into the space.  ``crushable-columns`` is porous-columns with the crush
@@ -126,7 +126,7 @@ from yade_scripts.indentation import (COMPACTION_MIN_FRACTION, IndentationConfig
 
 
 # in-plane mean compressive stress at which the discs of "crushable-columns" crush (their
-# pores collapse: yade_scripts.indentation.crush_discs): the coating's uniaxial compressive
+# pores collapse: yade_scripts.bonded_material.crush_discs): the coating's uniaxial compressive
 # strength of SPEC §1, 510 MPa, which the calibrated bonds reproduce
 CRUSH_STRESS_PA = 510e6
 

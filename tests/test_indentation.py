@@ -422,7 +422,7 @@ def test_longest_debond_is_the_longest_contiguous_run():
 
 
 def test_crushed_radius_keeps_the_solid_share_of_the_area():
-    from yade_scripts.indentation import crushed_radius_m, in_plane_pressure_Pa
+    from yade_scripts.bonded_material import crushed_radius_m, in_plane_pressure_Pa
 
     r = crushed_radius_m(np.array([2.5e-6, 5e-6]), 0.2)
     assert np.allclose((r / [2.5e-6, 5e-6]) ** 2, 0.8, rtol=1e-15, atol=0)

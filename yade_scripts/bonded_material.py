@@ -4,7 +4,8 @@ YADE 2023.02a has no Potyondy-Cundall (2004) parallel bond.  This module builds
 the bonded material of SPEC §1 on a built-in law and gives every YADE scene the
 same four things: the material (:func:`make_material`), the engines
 (:func:`engines`), bond creation within a range (:func:`create_bonds`) and a
-count of broken bonds split into tensile and shear (:func:`bond_counts`).
+count of broken bonds split into tensile and shear (:func:`bond_counts`); and,
+where a scene asks for it, pore collapse of crushable discs (:func:`crush_discs`).
 
 Chosen law, by measurement (``calibration/README.md``): **CohFrict with bond
 moments** (``CohFrictMat``, ``Ip2_CohFrictMat_CohFrictMat_CohFrictPhys``,
@@ -391,6 +392,50 @@ def stable_time_step() -> float:
     if not k:
         return float(utils.PWaveTimeStep())
     return float(min(math.sqrt(O.bodies[b].state.mass / kk) for b, kk in k.items() if kk > 0))
+
+
+# ------------------------------------------------------------------ pore collapse
+def crushed_radius_m(radius_m, porosity: float):
+    """Radius of a disc whose pore share ``porosity`` of its area has collapsed: r sqrt(1 - φ) [m]."""
+    if not 0.0 <= porosity < 1.0:
+        raise ValueError(f"crushed_radius_m: porosity {porosity!r} must lie in [0, 1)")
+    return np.asarray(radius_m, float) * math.sqrt(1.0 - porosity)
+
+
+def in_plane_pressure_Pa(stress_xx_Pa, stress_zz_Pa):
+    """Mean compressive stress in the x–z plane, p = -(σ_xx + σ_zz) / 2 [Pa], from YADE's
+    per-particle (Love–Weber) stress, negative in compression: p > 0 compresses the disc.
+    The sheet is one particle thick and free in y, so σ_yy carries nothing and is left out."""
+    return -0.5 * (np.asarray(stress_xx_Pa, float) + np.asarray(stress_zz_Pa, float))
+
+
+def crush_discs(ids, radius0_m: np.ndarray, crushed: np.ndarray, stress_Pa: float,
+                porosity: float) -> int:
+    """Pore collapse (crushable discs): every disc of ``ids`` not yet ``crushed`` whose in-plane mean
+    compressive stress exceeds ``stress_Pa`` shrinks once to :func:`crushed_radius_m` of
+    its initial radius, keeping its mass (its density rises by 1 / (1 - φ)); its inertia
+    follows the new radius.  The bonds of a crushed disc are left to the contact law: the
+    smaller radius unloads them and they break when pulled beyond their strength, so the
+    crushed material turns loose and the load pushes the neighbours into the space freed.
+    ``crushed`` (bool per entry of ``ids``) is updated in place; returns the number crushed now.
+    """
+    from yade import O
+    from yade.utils import bodyStressTensors
+
+    tens = bodyStressTensors()
+    todo = np.nonzero(~crushed)[0]
+    if not len(todo):
+        return 0
+    sxx = np.array([tens[ids[k]][0, 0] for k in todo])
+    szz = np.array([tens[ids[k]][2, 2] for k in todo])
+    hit = todo[in_plane_pressure_Pa(sxx, szz) > stress_Pa]
+    for k in hit:
+        b = O.bodies[ids[k]]
+        r = float(crushed_radius_m(radius0_m[k], porosity))
+        b.shape.radius = r
+        b.state.inertia = (0.4 * b.state.mass * r * r,) * 3
+    crushed[hit] = True
+    return len(hit)
 
 
 class BondTracker:

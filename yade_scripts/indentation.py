@@ -19,14 +19,14 @@ rotations; spheres keep their 3D mass and inertia):
 Pore collapse (``crush_stress_Pa`` > 0, off by default).  Rigid discs cannot
 compact: a bonded packing opens cracks as it breaks and dilates as it shears.
 A crushable disc stands for porous column material (EB-PVD columns hold 10-25 %
-intra-column porosity): once its in-plane mean compressive stress
-(:func:`in_plane_pressure_Pa`, from YADE's per-particle stress, checked every
-force sample) exceeds ``crush_stress_Pa`` its pores collapse, once: its radius
-shrinks to keep 1 - ``crush_porosity`` of its area and its mass is kept
-(:func:`crush_discs`).  The shrinking unloads its bonds, which break when the
-contact law pulls them beyond their strength (they are counted as cracks), and
-the load pushes the neighbours into the space freed: the compaction measure
-then sees the material's area fall.
+intra-column porosity): once its in-plane mean compressive stress, from YADE's
+per-particle stress and checked at every force sample, exceeds
+``crush_stress_Pa``, its pores collapse, once: its radius shrinks to keep
+1 - ``crush_porosity`` of its area and its mass is kept
+(:func:`yade_scripts.bonded_material.crush_discs`).  The shrinking unloads its
+bonds, which break when the contact law pulls them beyond their strength (they
+are counted as cracks), and the load pushes the neighbours into the space
+freed: the compaction measure then sees the material's area fall.
 
 Impactor mass (``indenter_mass``).  The model is one particle thick: each sphere
 of radius r stands for a disc of the same mass, i.e. of thickness 4r/3, and the
@@ -124,7 +124,7 @@ class IndentationConfig(Config):
     samples: int = param(300, doc="force samples over the run", ge=20, le=100000)
     densified_threshold: float = param(0.05, doc="area-fraction rise that counts as densified",
                                        gt=0.0, lt=1.0)
-    # pore collapse (crushable discs, see crush_discs); 0: off
+    # pore collapse (crushable discs, bonded_material.crush_discs); 0: off
     crush_stress_Pa: float = param(
         0.0, unit="Pa", doc="in-plane mean compressive stress at which a coating disc's pores "
         "collapse: its radius shrinks to keep (1 - crush_porosity) of its area, its mass is kept; "
@@ -370,49 +370,6 @@ def triangle_area_change(xz0_m: np.ndarray, xz_m: np.ndarray,
 COMPACTION_MIN_FRACTION = 0.01   # of the contact zone's area, see damage_mode
 
 
-def crushed_radius_m(radius_m, porosity: float):
-    """Radius of a disc whose pore share ``porosity`` of its area has collapsed: r sqrt(1 - φ) [m]."""
-    if not 0.0 <= porosity < 1.0:
-        raise ValueError(f"crushed_radius_m: porosity {porosity!r} must lie in [0, 1)")
-    return np.asarray(radius_m, float) * math.sqrt(1.0 - porosity)
-
-
-def in_plane_pressure_Pa(stress_xx_Pa, stress_zz_Pa):
-    """Mean compressive stress in the x–z plane, p = -(σ_xx + σ_zz) / 2 [Pa], from YADE's
-    per-particle (Love–Weber) stress, negative in compression: p > 0 compresses the disc.
-    The sheet is one particle thick and free in y, so σ_yy carries nothing and is left out."""
-    return -0.5 * (np.asarray(stress_xx_Pa, float) + np.asarray(stress_zz_Pa, float))
-
-
-def crush_discs(ids, radius0_m: np.ndarray, crushed: np.ndarray, stress_Pa: float,
-                porosity: float) -> int:
-    """Pore collapse: every coating disc of ``ids`` not yet ``crushed`` whose in-plane mean
-    compressive stress exceeds ``stress_Pa`` shrinks once to :func:`crushed_radius_m` of
-    its initial radius, keeping its mass (its density rises by 1 / (1 - φ)); its inertia
-    follows the new radius.  The bonds of a crushed disc are left to the contact law: the
-    smaller radius unloads them and they break when pulled beyond their strength, so the
-    crushed material turns loose and the load pushes the neighbours into the space freed.
-    ``crushed`` (bool per entry of ``ids``) is updated in place; returns the number crushed now.
-    """
-    from yade import O
-    from yade.utils import bodyStressTensors
-
-    tens = bodyStressTensors()
-    todo = np.nonzero(~crushed)[0]
-    if not len(todo):
-        return 0
-    sxx = np.array([tens[ids[k]][0, 0] for k in todo])
-    szz = np.array([tens[ids[k]][2, 2] for k in todo])
-    hit = todo[in_plane_pressure_Pa(sxx, szz) > stress_Pa]
-    for k in hit:
-        b = O.bodies[ids[k]]
-        r = float(crushed_radius_m(radius0_m[k], porosity))
-        b.shape.radius = r
-        b.state.inertia = (0.4 * b.state.mass * r * r,) * 3
-    crushed[hit] = True
-    return len(hit)
-
-
 def material_edge_m(radius_m: float) -> float:
     """Longest edge of a material triangle (:func:`triangle_area_change`): 6 particle radii,
     which spans a one- or two-disc pore but not the free surface [m]."""
@@ -640,7 +597,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         O.run(k, True)
         step += k
         if cfg.crush_stress_Pa > 0:
-            crush_discs(coat_ids, rad[coat], crushed, cfg.crush_stress_Pa, cfg.crush_porosity)
+            bm.crush_discs(coat_ids, rad[coat], crushed, cfg.crush_stress_Pa, cfg.crush_porosity)
         depth = top - (O.bodies[ind].state.pos[2] - R)
         fz = O.forces.f(ind)[2]
         if not np.isfinite(fz):
