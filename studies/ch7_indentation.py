@@ -41,17 +41,32 @@ x2 the calibrated coating's tensile strength (360 and 72 MPa);
 the column discs left out as pores (``IndentationConfig.column_porosity``);
 ``crushable-columns``: porous-columns whose discs crush (pore collapse, below).
 
-Measured at full fidelity (``make ch7``, 2026-12-14; CPU 30-260 s an impact), with
-the mode rule of 2026-12-16 (below):
+Measured at full fidelity (``make ch7``, 2026-12-16: 24 runs in 64 min wall on 2
+workers; CPU 28-240 s an impact with rigid discs, 100-460 s with crushable ones,
+1255-1274 s a quasi-static stroke):
 
-=================  ======  ==========  =============  ================  =============
-impact             mJ/m    calibrated  dense-columns  strong-interface  porous-columns
-=================  ======  ==========  =============  ================  =============
-R 25 µm, 20 m/s       1.3  I           none           none              none
-R 25 µm, 300 m/s      302  III         I              I                 I
-R 200 µm, 10 m/s       21  III         none           none              none
-R 200 µm, 30 m/s      193  III         III            I                 I
-=================  ======  ==========  =============  ================  =============
+=================  ======  ==========  =============  ================  =============  =================
+impact             mJ/m    calibrated  dense-columns  strong-interface  porous-columns  crushable-columns
+=================  ======  ==========  =============  ================  =============  =================
+R 25 µm, 20 m/s       1.3  I           none           none              none           none
+R 25 µm, 300 m/s      302  III         I              I                 I              I
+R 200 µm, 10 m/s       21  III         none           none              none           III
+R 200 µm, 30 m/s      193  III         III            I                 I              II
+=================  ======  ==========  =============  ================  =============  =================
+
+Crushable columns, R 200 µm at 30 m/s, on packings 0, 1 and 2: mode II each time,
+with 22, 23 and 27 discs crushed and 1507, 756 and 1631 µm² lost under the contact
+(1.86, 1.02 and 2.06 % of the zone, noise 6-8 µm²; packing 1 is just above the 1 %
+threshold), cracks within 66-90 µm of the surface.  The ball does not rebound: it
+rests in a permanent dent 7-16 µm deep with the force 0-2 % of its peak, so the area
+lost is not elastic.  The other crushable impacts: R 25 µm at 300 m/s crushes 22
+discs and *dilates* its zone by 20 % (a crater of loose crushed discs, mode I);
+R 200 µm at 10 m/s crushes 3 discs, one at the interface, whose broken bonds put 4 of
+the run's 10 cracks near the interface: mode III from a handful of cracks (the rule
+reads the depth above which 90 % of them lie), where the rigid porous columns broke
+none.  The crushing is instantaneous (the radius drops by 11 % in one step, far more
+than the elastic overlap, about 1 % of the diameter): its bonds snap and the neighbours are released
+at once, which a gradual collapse would soften.
 
 Rerun for the new rule (2026-12-16, packing 0 unless said): every impact classed I
 (an I could turn II only by compaction), and the mode II candidate on all three
@@ -304,9 +319,11 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
             cx = f["crushed_xz0_m"] * 1e6
             axes[3].scatter(cx[:, 0], cx[:, 1], s=4, c="k", marker=".", label="crushed discs")
             axes[3].legend(fontsize=7, loc="lower right")
+        f_end = 100 * f["force_N"][-1] / max(float(np.max(f["force_N"])), 1e-300)
         axes[3].set_title("material compaction, " + ("end of the stroke (= deepest)"
                           if m["kind"] != "impact" else "after the rebound"
-                          if f["depth_m"][-1] < 0 else "end of the run, ball in contact"))
+                          if f["depth_m"][-1] < 0 else f"end, ball in its dent, force {f_end:.0f} % of peak"),
+                          fontsize=10)
         for a in axes[2:]:
             a.set_xlim(0.5 * xe[-1] * 1e6 - half, 0.5 * xe[-1] * 1e6 + half)
             a.set_ylim(ze[0] * 1e6, ze[-1] * 1e6)
