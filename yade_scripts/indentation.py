@@ -128,6 +128,7 @@ class IndentationConfig(Config):
     crush_stress_Pa: float = param(
         0.0, unit="Pa", doc="in-plane mean compressive stress at which a coating disc's pores "
         "collapse: its radius shrinks to keep (1 - crush_porosity) of its area, its mass is kept; "
+        "checked at every force sample, so `samples` sets how soon a disc crushes; "
         "0: rigid discs that never crush", ge=0.0)
     crush_porosity: float = param(0.2, doc="area share of a coating disc that is pore space and "
                                   "collapses when it crushes", gt=0.0, lt=0.9)
