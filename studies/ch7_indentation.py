@@ -140,6 +140,25 @@ from yade_scripts.indentation import (COMPACTION_MIN_FRACTION, IndentationConfig
                                       contact_zone_radius_m, material_edge_m, triangle_area_change)
 
 
+# an impact that ends in contact with more than this share of its peak force is still
+# pressed in: its compaction includes the elastic part (see still_pressed)
+PRESSED_FORCE_SHARE = 0.05
+
+
+def end_force_share(force_N) -> float:
+    """Force on the ball at the end of the run as a share of its peak (0 when it never pushed)."""
+    f = np.asarray(force_N, float)
+    peak = float(np.max(f)) if f.size else 0.0
+    return float(f[-1]) / peak if peak > 0 else 0.0
+
+
+def still_pressed(depth_m, force_N, share: float = PRESSED_FORCE_SHARE) -> bool:
+    """True when an impact's window ends with the ball below the surface (depth >= 0) and
+    pushing with more than ``share`` of its peak force: not rebounded and not at rest in a
+    permanent dent, so the area lost under it is partly elastic."""
+    return float(np.asarray(depth_m, float)[-1]) >= 0.0 and end_force_share(force_N) > share
+
+
 # in-plane mean compressive stress at which the discs of "crushable-columns" crush (their
 # pores collapse: yade_scripts.bonded_material.crush_discs): the coating's uniaxial compressive
 # strength of SPEC §1, 510 MPa, which the calibrated bonds reproduce
@@ -263,6 +282,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     ax.legend(fontsize=7)
     page.figure(fig, "force_depth", "Force against depth, every run.")
     plt.close(fig)
+    pressed = []  # impacts whose window ends with the ball still pressed in
     for o in outcomes:
         f = np.load(o.folder.path / "fields.npz")
         m = o.metrics
@@ -319,11 +339,13 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
             cx = f["crushed_xz0_m"] * 1e6
             axes[3].scatter(cx[:, 0], cx[:, 1], s=4, c="k", marker=".", label="crushed discs")
             axes[3].legend(fontsize=7, loc="lower right")
-        f_end = 100 * f["force_N"][-1] / max(float(np.max(f["force_N"])), 1e-300)
+        f_end = 100 * end_force_share(f["force_N"])
         axes[3].set_title("material compaction, " + ("end of the stroke (= deepest)"
                           if m["kind"] != "impact" else "after the rebound"
                           if f["depth_m"][-1] < 0 else f"end, ball in its dent, force {f_end:.0f} % of peak"),
                           fontsize=10)
+        if m["kind"] == "impact" and still_pressed(f["depth_m"], f["force_N"]):
+            pressed.append(f"{o.spec.name} ({f_end:.0f} %)")
         for a in axes[2:]:
             a.set_xlim(0.5 * xe[-1] * 1e6 - half, 0.5 * xe[-1] * 1e6 + half)
             a.set_ylim(ze[0] * 1e6, ze[-1] * 1e6)
@@ -412,6 +434,11 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
                     + [by[(R, v, m)].metrics["mode"] if (R, v, m) in by else "" for m in mats]
                     for R, v in shots], csv_name="impact_modes.csv")
         _seed_repeats(outcomes, impacts, key, label, page)
+    if pressed:
+        page.note(f"The window ends with the ball still pressed in (force above "
+                  f"{100 * PRESSED_FORCE_SHARE:g} % of its peak) for {', '.join(pressed)}: the area "
+                  "lost there includes the elastic part, so its mode II is not proven; lengthen "
+                  "impact_duration_s (--set 'scene.impact_duration_s=4e-6').")
     modes = {o.metrics["mode"] for o in outcomes}
     missing = sorted({"I", "II", "III"} - modes)
     if len(outcomes) > 1 and missing and len(modes) > 1:

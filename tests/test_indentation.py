@@ -469,3 +469,14 @@ def test_crushed_discs_shrink_once_and_keep_their_mass(tmp_path):
     # only the top coat crushes
     assert not np.any(shrunk & (np.asarray(out["label"]) == SUBSTRATE))
     assert len(out["crushed_xz0_m"]) == out["crushed_discs"]
+
+
+def test_an_impact_still_pressed_in_is_told_apart_from_a_rebound_and_a_dent():
+    from studies.ch7_indentation import end_force_share, still_pressed
+
+    force = np.array([0.0, 2.0, 4.0, 1.0])
+    assert end_force_share(force) == 0.25
+    assert end_force_share(np.zeros(3)) == 0.0
+    assert still_pressed([0.0, 3e-6, 5e-6, 4e-6], force)               # loaded at the end
+    assert not still_pressed([0.0, 3e-6, 5e-6, -1e-6], force)          # rebounded off the surface
+    assert not still_pressed([0.0, 3e-6, 5e-6, 4e-6], [0.0, 2.0, 4.0, 0.1])  # resting in its dent
