@@ -64,9 +64,9 @@ discs and *dilates* its zone by 20 % (a crater of loose crushed discs, mode I);
 R 200 µm at 10 m/s crushes 3 discs, one at the interface, whose broken bonds put 4 of
 the run's 10 cracks near the interface: mode III from a handful of cracks (the rule
 reads the depth above which 90 % of them lie), where the rigid porous columns broke
-none.  The crushing is instantaneous (the radius drops by 11 % in one step, far more
-than the elastic overlap, about 1 % of the diameter): its bonds snap and the neighbours are released
-at once, which a gradual collapse would soften.
+none.  The crushing is instantaneous (the radius drops by 11 % in one step, far
+more than the elastic overlap, about 1 % of the diameter): its bonds snap and the
+neighbours are released at once, which a gradual collapse would soften.
 
 Rerun for the new rule (2026-12-16, packing 0 unless said): every impact classed I
 (an I could turn II only by compaction), and the mode II candidate on all three
@@ -335,7 +335,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
         axes[3].plot(0.5 * xe[-1] * 1e6 + L * 1e6 * np.cos(th), top * 1e6 + L * 1e6 * np.sin(th),
                      "k--", lw=0.8)
         fig.colorbar(tp, ax=axes[3], label="area lost / initial area", shrink=0.8)
-        if "crushed_xz0_m" in f and len(f["crushed_xz0_m"]):
+        if len(f["crushed_xz0_m"]):
             cx = f["crushed_xz0_m"] * 1e6
             axes[3].scatter(cx[:, 0], cx[:, 1], s=4, c="k", marker=".", label="crushed discs")
             axes[3].legend(fontsize=7, loc="lower right")
@@ -368,7 +368,8 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
              o.metrics["compaction_deepest_m2"] * 1e12, o.metrics["compaction_end_m2"] * 1e12,
              o.metrics["compaction_noise_m2"] * 1e12,
              100 * o.metrics["compaction_end_m2"] / o.metrics["compaction_zone_area_m2"],
-             o.metrics.get("crushed_discs", 0), o.metrics["broken_interface_bonds"], o.metrics["delaminated_length_m"] * 1e6,
+             o.metrics["crushed_discs"], o.metrics["broken_interface_bonds"],
+             o.metrics["delaminated_length_m"] * 1e6,
              o.metrics["longest_debond_m"] * 1e6, o.metrics["impact_energy_J_per_m"] * 1e3,
              o.metrics["mode"], o.wall_time_s] for o in outcomes]
     page.heading("Summary")
@@ -378,7 +379,7 @@ def report(cfg: IndentationStudyConfig, outcomes, page) -> None:
     if impacts:
         def material(o):
             return (o.metrics["column_strength_factor"], o.metrics["interface_strength_factor"],
-                    o.metrics["column_porosity"], o.metrics.get("crush_stress_Pa", 0.0))
+                    o.metrics["column_porosity"], o.metrics["crush_stress_Pa"])
 
         def shot(o):  # ball radius and speed
             return o.metrics["indenter_radius_m"], o.metrics["speed_m_per_s"]

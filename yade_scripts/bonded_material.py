@@ -422,10 +422,10 @@ def crush_discs(ids, radius0_m: np.ndarray, crushed: np.ndarray, stress_Pa: floa
     from yade import O
     from yade.utils import bodyStressTensors
 
-    tens = bodyStressTensors()
     todo = np.nonzero(~crushed)[0]
     if not len(todo):
         return 0
+    tens = bodyStressTensors()
     sxx = np.array([tens[ids[k]][0, 0] for k in todo])
     szz = np.array([tens[ids[k]][2, 2] for k in todo])
     hit = todo[in_plane_pressure_Pa(sxx, szz) > stress_Pa]

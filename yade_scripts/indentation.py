@@ -589,6 +589,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
 
     coat = np.asarray(scene["label"]) != SUBSTRATE
     coat_ids = [i for i, c in zip(ids, coat) if c]
+    coat_rad = rad[coat]
     crushed = np.zeros(len(coat_ids), bool)
     rec = {k: [] for k in ("t_s", "depth_m", "force_N")}
     deepest, snap = -np.inf, None
@@ -598,7 +599,7 @@ def _run(cfg: IndentationConfig, workdir: Path,
         O.run(k, True)
         step += k
         if cfg.crush_stress_Pa > 0:
-            bm.crush_discs(coat_ids, rad[coat], crushed, cfg.crush_stress_Pa, cfg.crush_porosity)
+            bm.crush_discs(coat_ids, coat_rad, crushed, cfg.crush_stress_Pa, cfg.crush_porosity)
         depth = top - (O.bodies[ind].state.pos[2] - R)
         fz = O.forces.f(ind)[2]
         if not np.isfinite(fz):
