@@ -70,6 +70,20 @@ def standoff_of(cfg: AWJConfig) -> float:
     return cfg.standoff_m if cfg.standoff_m > 0 else 3.0 * cfg.dx_m
 
 
+def add_target(sim, width_m: float, depth_m: float, dx: float) -> np.ndarray:
+    """The SPEC ZrO2 target (JH-2) as body 0: width × depth below z = 0, the bottom and the sides
+    fixed (two particle rows), the top free. Returns the particle positions (n, 2) [m]."""
+    import sph_ext as sx
+    from sph_ext import materials as M
+
+    zr = sim.add_material(M.zirconia())
+    hw = 0.5 * width_m
+    xt = sx.lattice([-hw, -depth_m], [hw, 0.0], dx)
+    fixed = ((xt[:, 1] < -depth_m + 2 * dx) | (np.abs(xt[:, 0]) > hw - 2 * dx)).astype(np.int8)
+    sim.add_block(xt, zr, dx, body=0, fixed=fixed)
+    return xt
+
+
 def build(cfg: AWJConfig):
     import sph_ext as sx
     from sph_ext import materials as M
@@ -78,13 +92,9 @@ def build(cfg: AWJConfig):
 
     dx = cfg.dx_m
     sim = sx.Simulation(2, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
-    zr = sim.add_material(M.zirconia())
+    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx)
     wat = sim.add_material(M.material(M.mie_gruneisen_eos(**M.WATER_MG), M.newtonian(1e-3), p_min=0.0))
     abr = sim.add_material(M.alumina("elastic"))
-    hw = 0.5 * cfg.target_width_m
-    xt = sx.lattice([-hw, -cfg.target_depth_m], [hw, 0.0], dx)
-    fixed = ((xt[:, 1] < -cfg.target_depth_m + 2 * dx) | (np.abs(xt[:, 0]) > hw - 2 * dx)).astype(np.int8)
-    sim.add_block(xt, zr, dx, body=0, fixed=fixed)
     a = math.radians(cfg.angle_deg)
     standoff = standoff_of(cfg)
     u = np.array([math.cos(a), -math.sin(a)])       # jet direction

@@ -2,32 +2,53 @@
 
 Design matrix: A) abrasive 1 and 3 wt % at 30°; B) 1 wt % at 30, 45, 60, 90° (from the
 surface); each angle also water-only (0 wt %), which separates the water's share of the
-erosion; C) 1 wt % at 30° for four exposure times, from the time scaling below. Extra: a
-resolution series at 1 wt %, 30° (speed against accuracy).
+erosion; C) 1 wt % at 30° for four exposure times, from the time scaling below; G) one grain
+of the jet on the dry coating at each angle of B (the abrasive's share, see below), with a
+resolution series at 30° and 90°. Extra: a resolution series of the jet at 1 wt %, 30° (speed
+against accuracy).
 
-Model: :mod:`sph_scenes.awj` (2D plane strain, water MG + viscosity, alumina discs MG +
-elastic, ZrO2 JH-2, all faces but the top fixed). Eroded = coating particles whose density
-fell below the initial one (by 2 %) or that left the surface.
+Models: the jet, :mod:`sph_scenes.awj` (2D plane strain, water MG + viscosity, alumina discs
+MG + elastic, ZrO2 JH-2, all faces but the top fixed); the grain, :mod:`sph_scenes.awj_grain`
+(the same target and grain material, a 25 µm disc at 300 m/s, 600 ns after contact, dx 1.25
+µm). Eroded = coating particles whose density fell below the initial one (by 2 %) or that
+left the surface (SPEC).
 
-Time scaling: a simulated window of a few µs delivers the abrasive mass m_abr of its discs
-(per metre of depth). The erosion ratio ER = m_eroded / m_abr (kg/kg) is taken as steady,
-so an exposure t of the SPEC jet (abrasive flow ṁ = 12.9 g/s) erodes ER ṁ t and the erosion
-rate is R = ER ṁ (kg/s); for the exposure series the water's and the abrasive's shares are
-scaled separately (the window's water-to-abrasive ratio differs from the nominal one). For Zeng–Kim, R_ZK = C ρ ṁ (V_p + V_f)/m with the abrasive
-grain as a sphere of the disc diameter; C is fitted to the abrasive share
-ER_abr = (m_eroded − m_eroded, water only)/m_abr over the angles.
+Why series G: in the jet runs the grains add no erosion. The water-only runs erode 89–110 % of
+what the 1 wt % runs erode, and at the end of the window the grains sit 1.5–8.7 particle
+spacings above the coating, having kept 66–89 % of their kinetic energy at 30–60° (they ride
+the wall jet) and none at 90° (they stop on a cushion of water particles 3.2 spacings thick:
+SPH bodies interact over the kernel range, and the squeeze film under a grain is not
+resolved). The jet runs give the water's share; G gives the abrasive's, the water film under
+the grain neglected.
 
-Measured (full matrix, ``benchmarks/study_times.py ch4 --full --keep``, 2026-12-16): 11 runs
-in 87 min wall on 2 workers (goal 3 h; a third job shared the 2 cores most of the time), the
-dx 2.5 µm run 87 min of it (it now starts first), the matrix runs 5.4-11.4 min each. What the
-report shows is not yet a usable erosion result:
+Time scaling: a grain of mass m_g erodes ER m_g (ER = eroded / grain mass, kg/kg, both per
+metre of depth in 2D, taken for the sphere of the same diameter); the SPEC abrasive flow ṁ =
+12.9 g/s delivers ṁ / m_g grains a second, so the abrasive erosion rate is R_abr = ER ṁ and an
+exposure t erodes R_abr t (grain impacts taken as independent: no overlap of craters, no
+shielding). The water's share: ER_w = eroded by the water-only jet / water mass of its window,
+at the water flow ṁ (1 − w)/w that carries w = 1 wt %. For Zeng–Kim, R_ZK = C ρ ṁ (V_p + V_f)/m
+with the grain as a sphere of the disc diameter; C is fitted to R_abr over the angles of G.
 
-* the water-only runs erode 89-110 % of what the 1 wt % runs erode (the window carries two
-  grains), so the abrasive share is <= 0 at 30° and 45° and Zeng–Kim's C is not identifiable;
-* the eroded mass halves with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5,
-  2.5 µm), the pit being 2-3 particle spacings deep at every resolution, and the pit profiles
-  are scattered eroded particles, not a crater: the eroded criterion marks the surface layer
-  the water hammer damages, one or two particles thick.
+Measured (full matrix, 2026-12-16/17, 2 workers): the 11 jet runs in 87 min wall (the dx
+2.5 µm run 87 min of it, the matrix runs 5.4–11.4 min each); series G in 34 min wall (the
+two dx 0.625 µm runs 27 min each on one core, the dx 1.25 µm runs 3 min each), 2 h in all
+when run from scratch. Goal 3 h.
+
+* Grain, ER by the SPEC rule at 90°: 6.45 / 12.8 / 8.82 / 8.78 kg/kg at dx 5 / 2.5 / 1.25 /
+  0.625 µm (−0.4 % over the last halving: converged); at 30°: 0 / 4.92 / 3.12 / 4.20 (+35 %:
+  not converged, the band 3.1–4.9 is its uncertainty). At dx 1.25 µm, ER = 3.12 / 5.66 /
+  8.15 / 8.82 at 30 / 45 / 60 / 90°: R_abr = 0.040–0.114 kg/s. Zeng–Kim's angle dependence
+  follows with one constant: R_abr / R_ZK(C = 1) = 25.4 / 23.2 / 22.3 / 18.2, fitted C = 20.4.
+* ER counts the cracked and dilated zone (density 2 % down), an upper bound of what the jet
+  removes; the mass lifted above the surface alone is 0.68–1.95 kg/kg at dx 1.25 µm and grows
+  with refinement (1.09 / 1.95 / 2.69 at 90°): a lower bound, not converged. The fully damaged
+  mass (D > 0.99) is 7–17 kg/kg. The 2D cylinder likely damages more per unit mass than a
+  sphere (its stress field decays more slowly); that reduction is not measured.
+* Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
+  with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),
+  the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
+  surface layer the water hammer damages, one or two particles thick. The water share is an
+  upper bound that falls with dx.
 """
 from __future__ import annotations
 
@@ -37,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.awj import AWJConfig
+from sph_scenes.awj_grain import GrainImpactConfig
 from studies._speed_accuracy import resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
@@ -57,10 +79,19 @@ class AWJStudyConfig(Config):
     abrasive_flow_kg_per_s: float = param(MDOT_KG_S, unit="kg/s", doc="abrasive flow of the SPEC jet", gt=0.0)
     resolution_dx_m: tuple[float, ...] = param((10e-6, 5e-6, 2.5e-6), unit="m",
                                                doc="dx of the resolution series (1 wt %, 30°)", gt=0.0)
+    grain: GrainImpactConfig = param(GrainImpactConfig(), doc="series G: one grain on the dry coating")
+    grain_angles_deg: tuple[float, ...] = param((30.0, 45.0, 60.0, 90.0), unit="deg",
+                                                doc="series G angles (empty: no grain runs)", gt=0.0, le=90.0)
+    grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 0.625e-6), unit="m",
+                                                     doc="dx of the grain resolution series (30° and 90°)", gt=0.0)
 
 
 def _n(wt, a):
     return f"w{wt:g}-a{a:g}"
+
+
+def _g(a, dx=None):
+    return f"grain{a:g}deg" + (f"-dx{dx * 1e6:g}um" if dx is not None else "")
 
 
 def design(cfg: AWJStudyConfig) -> list[RunSpec]:
@@ -83,21 +114,36 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
         add(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, abrasive_wt_percent=1.0, angle_deg=30.0, frames=0,
                                             abrasive_diameter_m=cfg.scene.abrasive_diameter_m),
             cost=resolution_cost(cfg.scene.dx_m, dx))
+    g = cfg.grain
+    for a in cfg.grain_angles_deg:
+        add(_g(a), replace(g, angle_deg=a), cost=0.05)
+    for a in sorted({30.0, 90.0} & set(cfg.grain_angles_deg)):
+        for dx in cfg.grain_resolution_dx_m:
+            if not math.isclose(dx, g.dx_m):
+                add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
     return runs
 
 
-def execute(run_cfg: AWJConfig, ctx) -> dict:
+def execute(run_cfg, ctx) -> dict:
+    if isinstance(run_cfg, GrainImpactConfig):
+        from sph_scenes.awj_grain import run as run_grain
+
+        return run_grain(run_cfg, ctx.outdir, progress=ctx.progress)
     from sph_scenes.awj import run
 
     return run(run_cfg, ctx.outdir, progress=ctx.progress)
 
 
-def zeng_kim_ratio(cfg: AWJStudyConfig, angle_deg: float) -> float:
-    """Zeng–Kim eroded mass per abrasive mass ρ V_T / m with C = 1 [kg/kg] (V_p clipped at 0)."""
+def zeng_kim_ratio(cfg: AWJStudyConfig, angle_deg: float, diameter_m: float | None = None,
+                   speed_m_per_s: float | None = None) -> float:
+    """Zeng–Kim eroded mass per abrasive mass ρ V_T / m with C = 1 [kg/kg] (V_p clipped at 0), for a
+    sphere of ``diameter_m`` at ``speed_m_per_s`` (default: the jet scene's grain and jet speed)."""
     from tbc_analysis.analytic.erosion import sphere_mass, zeng_kim_volumes
 
-    m = float(sphere_mass(cfg.scene.abrasive_diameter_m, 3420.0))
-    vol = zeng_kim_volumes(m, cfg.scene.jet_speed_m_per_s, angle_deg, clip_negative=True, **ZK)
+    d = cfg.scene.abrasive_diameter_m if diameter_m is None else diameter_m
+    v = cfg.scene.jet_speed_m_per_s if speed_m_per_s is None else speed_m_per_s
+    m = float(sphere_mass(d, 3420.0))
+    vol = zeng_kim_volumes(m, v, angle_deg, clip_negative=True, **ZK)
     return 5850.0 * float(vol.V_T_m3) / m
 
 
@@ -111,6 +157,8 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
 
     from sph_scenes.awj import pit_profile
 
+    grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)]
+    outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)]
     by = {o.spec.name: o for o in outcomes}
     sc = cfg.scene
     for o in outcomes:   # the pit from the saved final state (2-dx bins), same rule as the scene
@@ -187,7 +235,8 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
                       f"{', '.join(f'{a:g}°' for a in bad) or 'no angle'}; the fitted C = {C:.3g} is then "
                       "not an efficiency of the abrasive. The window carries "
                       f"{' or '.join(str(g) for g in grains)} grains, and the eroded criterion (density 2 % "
-                      "below the initial, or above the surface) also counts the coating the water alone damages.")
+                      "below the initial, or above the surface) also counts the coating the water alone damages. "
+                      "Series G below measures the abrasive's share from single grains.")
             metrics["erosion_vs_angle_unresolved"] = {"angles_share_le_0_deg": bad, "water_over_total": ratio}
         page.table("Erosion rate against angle", ["angle (°)", "R total (kg/s)", "R abrasive share (kg/s)",
                                                   "Zeng–Kim C=1 (kg/s)", "Zeng–Kim fitted (kg/s)"],
@@ -254,8 +303,145 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], ER=e, wall_s=x,
                                       eroded_kg_per_m=o.metrics["eroded_mass_kg_per_m"],
                                       pit_depth_m=o.metrics["pit_depth_m"]) for o, e, x in zip(res, er, w)]
+    if grain_runs:
+        _grain_report(cfg, grain_runs, by, page, metrics, plt)
     page.metrics.update(metrics)
-    page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"} for o in outcomes}
+    page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
+                            for o in outcomes + grain_runs}
+
+
+def grains_in_jet(outcomes) -> list[dict]:
+    """Where the jet runs' grains end: the gap between the lowest abrasive particle's surface
+    (centre − dx/2) and the original coating surface (z = 0) [m], and the abrasive's kinetic energy
+    at the end over its initial one."""
+    rows = []
+    for o in outcomes:
+        if o.metrics.get("n_grains", 0) < 1:
+            continue
+        f = np.load(o.folder.path / "fields.npz")
+        za = f["final_x_m"][f["body"] == 2, 1]
+        ke = f["h_kinetic_abrasive_J"]
+        rows.append(dict(run=o.spec.name, angle_deg=o.metrics["angle_deg"], dx_m=o.metrics["dx_m"],
+                         gap_m=float(za.min()) - 0.5 * o.metrics["dx_m"], energy_kept=float(ke[-1] / ke[0])))
+    return rows
+
+
+def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> None:
+    """Series G: one grain on the dry coating per angle, its erosion ratio scaled by the abrasive
+    flow, beside Zeng–Kim with C fitted to it; the water's share from the water-only jet runs."""
+    g, mdot = cfg.grain, cfg.abrasive_flow_kg_per_s
+    gb = {o.spec.name: o for o in grains}
+    page.heading("Series G: one grain on the dry coating (the abrasive's share)")
+    held = grains_in_jet(list(jet_by.values()))
+    if held:
+        gaps = [r["gap_m"] / r["dx_m"] for r in held]
+        pairs = [(jet_by[_n(0.0, a)].metrics["eroded_mass_kg_per_m"], jet_by[_n(1.0, a)].metrics["eroded_mass_kg_per_m"])
+                 for a in cfg.angles_deg if _n(0.0, a) in jet_by and _n(1.0, a) in jet_by]
+        ratio = (f"the water-only runs erode {min(w / t for w, t in pairs):.0%}–{max(w / t for w, t in pairs):.0%} of "
+                 "what the 1 wt % runs erode, and " if pairs else "")
+        page.text(f"In the jet runs the grains add no erosion: {ratio}at the end of the window the lowest grain "
+                  f"surface is {min(r['gap_m'] for r in held) * 1e6:.1f}–{max(r['gap_m'] for r in held) * 1e6:.1f} µm "
+                  f"({min(gaps):.1f}–{max(gaps):.1f} particle spacings) above the coating, the grains having kept "
+                  f"{min(r['energy_kept'] for r in held):.1%}–{max(r['energy_kept'] for r in held):.1%} of their kinetic "
+                  "energy: at shallow angles they ride the wall jet, at normal incidence they stop on a cushion of "
+                  "water particles (SPH bodies interact over the kernel range, and the water between grain and "
+                  "coating cannot be squeezed thinner than a few spacings). This series gives the abrasive's share: "
+                  "one grain at the jet speed on the dry coating, the water film under it neglected "
+                  "(`sph_scenes/awj_grain.py`).")
+        page.table("Grains at the end of the jet runs", ["run", "angle (°)", "dx (µm)", "gap to the surface (µm)",
+                                                         "gap / dx", "kinetic energy kept"],
+                   [[r["run"], r["angle_deg"], r["dx_m"] * 1e6, r["gap_m"] * 1e6, r["gap_m"] / r["dx_m"],
+                     r["energy_kept"]] for r in held], csv_name="grains_in_jet.csv")
+        metrics["grains_in_jet"] = held
+    page.table("Grain impacts", ["run", "angle (°)", "dx (µm)", "particles", "eroded (kg/m)", "ER eroded (kg/kg)",
+                                 "damaged D>0.99 (kg/m)", "ER damaged (kg/kg)", "ER detached (kg/kg)", "damage depth (µm)",
+                                 "crater depth (µm)", "rebound v_z (m/s)", "grain energy kept", "energy balance",
+                                 "wall (s)"],
+               [[o.spec.name, o.metrics["angle_deg"], o.metrics["dx_m"] * 1e6, o.metrics["n_particles"],
+                 o.metrics["eroded_mass_kg_per_m"], o.metrics["ER_eroded"], o.metrics["damaged_mass_kg_per_m"],
+                 o.metrics["ER_damaged"], o.metrics["ER_detached"], o.metrics["damaged_depth_m"] * 1e6, o.metrics["crater_depth_m"] * 1e6,
+                 o.metrics["rebound_vz_m_per_s"], o.metrics["grain_energy_kept"], o.metrics["energy_balance_rel"],
+                 o.wall_time_s] for o in sorted(grains, key=lambda o: (o.metrics["angle_deg"], -o.metrics["dx_m"]))],
+               csv_name="grain_runs.csv")
+    # resolution
+    res = {}
+    for o in grains:
+        if o.spec.name == _g(o.metrics["angle_deg"]) or o.spec.name.startswith(_g(o.metrics["angle_deg"]) + "-dx"):
+            res.setdefault(o.metrics["angle_deg"], []).append(o)
+    res = {a: sorted(v, key=lambda o: -o.metrics["dx_m"]) for a, v in res.items() if len(v) > 1}
+    if res:
+        fig, ax = plt.subplots(1, 2, figsize=(13, 4))
+        for a, v in sorted(res.items()):
+            dxs = [o.metrics["dx_m"] * 1e6 for o in v]
+            l, = ax[0].plot(dxs, [o.metrics["ER_eroded"] for o in v], "o-", label=f"{a:g}°, eroded")
+            ax[0].plot(dxs, [o.metrics["ER_damaged"] for o in v], "s--", color=l.get_color(), label=f"{a:g}°, damaged")
+            ax[1].plot([o.metrics["engine_wall_s"] for o in v], [o.metrics["ER_eroded"] for o in v], "o-",
+                       color=l.get_color(), label=f"{a:g}°")
+            for o in v:
+                ax[1].annotate(f"{o.metrics['dx_m'] * 1e6:g} µm", (o.metrics["engine_wall_s"], o.metrics["ER_eroded"]),
+                               fontsize=7)
+        ticks = sorted({o.metrics["dx_m"] * 1e6 for v in res.values() for o in v})
+        ax[0].set_xscale("log"); ax[0].set_xticks(ticks, [f"{t:g}" for t in ticks]); ax[0].minorticks_off()
+        ax[0].invert_xaxis(); ax[0].set_xlabel("dx (µm)"); ax[0].set_ylabel("kg per kg of grain")
+        ax[0].legend(fontsize=7)
+        ax[1].set_xscale("log"); ax[1].set_xlabel("wall time (s)"); ax[1].set_ylabel("ER eroded (kg/kg)")
+        ax[1].legend(fontsize=7)
+        page.figure(fig, "grain_resolution", "One grain: eroded and fully damaged mass per grain mass against dx, "
+                    "and the eroded ratio against wall time (speed against accuracy).")
+        plt.close(fig)
+        conv = {}
+        for a, v in sorted(res.items()):
+            e2, e1 = v[-2].metrics["ER_eroded"], v[-1].metrics["ER_eroded"]
+            conv[f"{a:g}"] = dict(dx_m=[o.metrics["dx_m"] for o in v], ER_eroded=[o.metrics["ER_eroded"] for o in v],
+                                  ER_damaged=[o.metrics["ER_damaged"] for o in v],
+                                  last_change=(e1 / e2 - 1.0) if e2 > 0 else float("nan"))
+        metrics["grain_resolution"] = conv
+        page.table("Grain resolution series: change of ER eroded over the last halving of dx",
+                   ["angle (°)", "dx (µm)", "ER eroded", "ER damaged", "change"],
+                   [[a, ", ".join(f"{d * 1e6:g}" for d in c["dx_m"]), ", ".join(f"{e:.3g}" for e in c["ER_eroded"]),
+                     ", ".join(f"{e:.3g}" for e in c["ER_damaged"]), c["last_change"]] for a, c in conv.items()])
+    # rate against angle: abrasive share from the grain at the series dx, water share from the jet
+    ang = [a for a in cfg.grain_angles_deg if _g(a) in gb]
+    if not ang:
+        return
+    from tbc_analysis.analytic.erosion import fit_zeng_kim_efficiency
+
+    er_g = np.array([gb[_g(a)].metrics["ER_eroded"] for a in ang])
+    r_abr = er_g * mdot
+    zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
+    C = fit_zeng_kim_efficiency(r_abr, zk) if np.any(zk > 0) and np.any(r_abr > 0) else float("nan")
+    mdot_w = mdot * (1.0 - 0.01) / 0.01
+    r_w = np.array([jet_by[_n(0.0, a)].metrics["eroded_mass_kg_per_m"] / jet_by[_n(0.0, a)].metrics["water_mass_kg_per_m"]
+                    * mdot_w if _n(0.0, a) in jet_by else float("nan") for a in ang])
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(ang, r_abr, "o-", label=f"SPH, one grain (dx {g.dx_m * 1e6:g} µm), R = ER ṁ")
+    ax.plot(ang, C * zk, "k--", label=f"Zeng–Kim, C = {C:.3g} (fitted)")
+    if np.any(np.isfinite(r_w)):
+        ax.plot(ang, r_w, "^:", label="water share (water-only jet runs, scales with dx)")
+    ax.set_xlabel("impact angle from the surface (°)"); ax.set_ylabel("erosion rate at ṁ = 12.9 g/s (kg/s)")
+    ax.legend(fontsize=7)
+    page.figure(fig, "rate_vs_angle_grain", "Abrasive erosion rate against angle from single-grain impacts "
+                "(time scaling R = ER ṁ: the grain flux is ṁ / m_grain and each grain erodes ER m_grain) beside "
+                "Zeng–Kim with its efficiency C fitted; the water-only jet runs' rate at the water flow that carries "
+                "1 wt % abrasive.")
+    plt.close(fig)
+    page.table("Erosion rate against angle (series G)", ["angle (°)", "ER eroded (kg/kg)", "R abrasive (kg/s)",
+                                                         "Zeng–Kim C=1 (kg/s)", "Zeng–Kim fitted (kg/s)",
+                                                         "R water share (kg/s)"],
+               [[a, e, r, z, C * z, w] for a, e, r, z, w in zip(ang, er_g, r_abr, zk, r_w)], csv_name="rate_vs_angle_grain.csv")
+    if 30.0 in ang:
+        e_a = er_g[ang.index(30.0)] * mdot
+        e_w = r_w[ang.index(30.0)]
+        rows = [[t, e_a * t, e_w * t, e_a * t + e_w * t] for t in cfg.exposure_times_s]
+        page.table("Eroded mass against exposure time (series C, 1 wt %, 30°; abrasive share from series G, "
+                   "water share from the water-only jet run)", ["exposure (s)", "abrasive share (kg)",
+                                                               "water share (kg)", "total (kg)"], rows,
+                   csv_name="exposure_grain.csv")
+        metrics["exposure_grain"] = dict(times_s=list(cfg.exposure_times_s), abrasive_share_kg=[r[1] for r in rows],
+                                         water_share_kg=[r[2] for r in rows], total_kg=[r[3] for r in rows])
+    metrics["erosion_vs_angle_grain"] = dict(angles_deg=ang, ER_eroded=er_g.tolist(), rate_abrasive_kg_per_s=r_abr.tolist(),
+                                             zeng_kim_C1_kg_per_s=zk.tolist(), C_fitted=C,
+                                             rate_water_share_kg_per_s=r_w.tolist(), water_flow_kg_per_s=mdot_w)
 
 
 STUDY = Study(
@@ -267,6 +453,7 @@ STUDY = Study(
     report=report,
     quick={"scene": {"dx_m": 10e-6, "target_width_m": 500e-6, "target_depth_m": 100e-6, "jet_length_m": 300e-6,
                      "abrasive_diameter_m": 40e-6, "frames": 3, "t_after_s": 0.2e-6},
-           "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,)},
+           "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,), "grain": {"frames": 2, "dx_m": 2.5e-6, "t_window_s": 300e-9},
+           "grain_resolution_dx_m": (5e-6,)},
     description=__doc__,
 )

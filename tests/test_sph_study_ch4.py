@@ -21,9 +21,10 @@ from tbcrun import run_study
 def outcomes(tmp_path_factory):
     root = tmp_path_factory.mktemp("ch4")
     cfg = STUDY.config(quick=True, data={"concentrations_wt_percent": (1.0,), "angles_deg": (90.0,)})
-    # series A (30 deg) is part of every design; keep the test small: the two 90 deg runs only
-    specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90")]
-    assert {s.name for s in specs} == {"w1-a90", "w0-a90"}
+    # series A (30 deg) is part of every design; keep the test small: the two 90 deg jet runs and
+    # the 90 deg grain of series G only
+    specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90") or s.name == "grain90deg"]
+    assert {s.name for s in specs} == {"w1-a90", "w0-a90", "grain90deg"}
     study = dataclasses.replace(STUDY, design=lambda c: specs)
     out = run_study(study, cfg, results_root=root / "res", reports_root=root / "rep",
                     executor="processes", workers=2, stream=io.StringIO())
@@ -38,11 +39,30 @@ def test_runs_and_page(outcomes):
     assert (out["w1-a90"].folder.path / "vtu" / "series.pvd").is_file()
     m = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())
     assert math.isfinite(m["erosion_vs_angle"]["C_fitted_total"]) and m["erosion_vs_angle"]["C_fitted_total"] > 0
+    # series G: the grain on the dry coating erodes, and Zeng–Kim's C is fitted to it
+    assert (root / "rep" / "ch4" / "rate_vs_angle_grain.png").stat().st_size > 100
+    g = m["erosion_vs_angle_grain"]
+    assert g["angles_deg"] == [90.0] and g["ER_eroded"][0] > 1.0
+    assert g["C_fitted"] == pytest.approx(g["rate_abrasive_kg_per_s"][0] / g["zeng_kim_C1_kg_per_s"][0], rel=1e-9)
+
+
+def test_jet_grain_stays_off_the_coating(outcomes):
+    """The diagnosis behind series G: the jet run's grain ends above the surface (on the water
+    cushion at normal incidence), having given up its kinetic energy to the water."""
+    from studies.ch4_awj import grains_in_jet
+
+    _, out = outcomes
+    (row,) = grains_in_jet([out["w1-a90"], out["w0-a90"]])
+    assert row["run"] == "w1-a90" and row["gap_m"] > 0.5 * row["dx_m"]
+    assert row["energy_kept"] < 0.05
 
 
 def test_energy_balance(outcomes):
     _, out = outcomes
     for name, o in out.items():
+        if name.startswith("grain"):
+            assert abs(o.metrics["energy_balance_rel"]) < 1e-3
+            continue
         m = o.metrics
         ke0 = 0.5 * (m["water_mass_kg_per_m"] + m["abrasive_mass_kg_per_m"]) * 300.0 ** 2
         assert m["kinetic_energy_0_J_per_m"] == pytest.approx(ke0, rel=1e-9)
@@ -58,7 +78,7 @@ def test_loading_and_eroded_mass(outcomes):
     assert w1["n_grains"] == 1 and w0["n_grains"] == 0 and w0["abrasive_mass_kg_per_m"] == 0
     # one 40 µm disc (lattice) of alumina per metre of depth
     assert w1["abrasive_mass_kg_per_m"] == pytest.approx(3420 * math.pi * 20e-6 ** 2, rel=0.1)
-    for o in out.values():
+    for o in (out["w1-a90"], out["w0-a90"]):
         m = o.metrics
         f = np.load(o.folder.path / "fields.npz")
         e, c = f["h_eroded_mass_kg"], f["h_eroded_mass_cumulative_kg"]

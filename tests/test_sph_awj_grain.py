@@ -1,0 +1,58 @@
+"""Series G of ch4: one abrasive grain of the SPEC §5 jet on the dry ZrO2 coating
+(:mod:`sph_scenes.awj_grain`), against independent references: the exact grain mass, the
+energy balance (kinetic energy ½ m v² of the grain at the start), convergence of the eroded
+mass under a halving of dx, and Zeng–Kim's ordering (normal impacts erode more than 30° ones)."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from sph_scenes.awj_grain import GrainImpactConfig, build, grain_mass_kg_per_m, run
+from tbcrun.config import replace
+
+
+def test_grain_mass_and_bad_input():
+    cfg = GrainImpactConfig()
+    assert grain_mass_kg_per_m(cfg) == pytest.approx(3420.0 * math.pi * 12.5e-6 ** 2, rel=1e-12)
+    with pytest.raises(ValueError, match="grain_diameter_m"):
+        build(replace(cfg, dx_m=10e-6))                      # 2.5 spacings across the grain
+    with pytest.raises(ValueError, match="target_width_m"):
+        build(replace(cfg, target_width_m=80e-6))
+    sim, info = build(cfg)
+    # the lowest grain particle starts one dx above the surface, on a path that reaches x = 0
+    assert info["centre"][1] == pytest.approx(info["z_surface"] + 12.5e-6 + cfg.dx_m, rel=1e-12)
+    assert info["grain_mass_lattice_kg"] == pytest.approx(grain_mass_kg_per_m(cfg), rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def impacts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("grain")
+    out = {}
+    for name, kw in {"a90-dx2.5": dict(angle_deg=90.0, dx_m=2.5e-6), "a90-dx1.25": dict(angle_deg=90.0, dx_m=1.25e-6),
+                     "a30-dx2.5": dict(angle_deg=30.0, dx_m=2.5e-6)}.items():
+        # a 150 ns window (the eroded mass still grows; it levels off by ~600 ns): the test checks the
+        # numerics on a short run
+        out[name] = run(replace(GrainImpactConfig(), frames=0, t_window_s=150e-9, **kw), root / name)
+    return out
+
+
+def test_energy_balance(impacts):
+    for name, m in impacts.items():
+        assert m["grain_kinetic_energy_J_per_m"] == pytest.approx(0.5 * m["grain_mass_kg_per_m"] * 300.0 ** 2, rel=1e-12)
+        # kinetic + internal of grain and coating minus the work of the fixed faces = ½ m v² of the grain
+        assert abs(m["energy_balance_rel"]) < 1e-3, name
+
+
+def test_eroded_mass_converges_and_orders_with_angle(impacts):
+    fine, coarse, a30 = impacts["a90-dx1.25"], impacts["a90-dx2.5"], impacts["a30-dx2.5"]
+    # measured 8.28 -> 7.14 kg/kg (-14 %) at normal incidence
+    assert coarse["ER_eroded"] > 1.0 and fine["ER_eroded"] > 1.0
+    assert abs(fine["ER_eroded"] / coarse["ER_eroded"] - 1.0) < 0.25
+    assert abs(fine["ER_damaged"] / coarse["ER_damaged"] - 1.0) < 0.25
+    # Zeng–Kim (and every brittle-erosion model): a normal impact erodes more than a 30° one
+    assert a30["ER_eroded"] < coarse["ER_eroded"]
+    for m in impacts.values():
+        # the grain rebounds, the damage stays clear of the fixed bottom (150 µm)
+        assert m["rebound_vz_m_per_s"] > 0.0
+        assert 0.0 < m["damaged_depth_m"] < 0.8 * 150e-6
