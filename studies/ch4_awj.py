@@ -262,9 +262,11 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
             e_abr = [er_a * mdot * t for t in cfg.exposure_times_s]
             e_w = [er_w * mdot_w * t for t in cfg.exposure_times_s]
             rows_e = [[t, a, b, a + b, er * mdot * t] for t, a, b in zip(cfg.exposure_times_s, e_abr, e_w)]
-            page.table("Eroded mass against exposure time", ["exposure (s)", "abrasive share (kg)", "water share (kg)",
-                                                             "total (kg)", "unsplit ER ṁ t (kg)"], rows_e,
-                       csv_name="exposure.csv")
+            jet_note = (" The jet's abrasive share is not resolved (its grains add no erosion, see series G): "
+                        "series G gives the split used for the exposure series." if er_a <= 0.0 else "")
+            page.table("Eroded mass against exposure time, split from the jet runs" + jet_note,
+                       ["exposure (s)", "abrasive share (kg)", "water share (kg)", "total (kg)", "unsplit ER ṁ t (kg)"],
+                       rows_e, csv_name="exposure.csv")
         else:
             page.table("Eroded mass against exposure time (unsplit ER ṁ t)", ["exposure (s)", "eroded mass (kg)"],
                        [[t, er * mdot * t] for t in cfg.exposure_times_s], csv_name="exposure.csv")
