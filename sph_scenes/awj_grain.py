@@ -82,8 +82,8 @@ def build(cfg: GrainImpactConfig):
     a = math.radians(cfg.angle_deg)
     R = 0.5 * cfg.grain_diameter_m
     z_surface = float(xt[:, 1].max()) + 0.5 * dx
-    # the grain's lowest particle one dx above the surface; centred so that it reaches the surface
-    # at x = 0 on its straight path
+    # the grain's surface one dx above the coating, placed so that its straight path reaches the
+    # surface at x = 0
     centre = np.array([-(R + dx) / math.tan(a) if a < 0.5 * math.pi - 1e-9 else 0.0, z_surface + R + dx])
     xg = np.asarray(sph_disc(R, dx, centre).positions_m)
     vel = cfg.speed_m_per_s * np.array([math.cos(a), -math.sin(a)])

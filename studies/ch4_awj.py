@@ -42,7 +42,9 @@ when run from scratch. Goal 3 h.
 * ER counts the cracked and dilated zone (density 2 % down), an upper bound of what the jet
   removes; the mass lifted above the surface alone is 0.68–1.95 kg/kg at dx 1.25 µm and grows
   with refinement (1.09 / 1.95 / 2.69 at 90°): a lower bound, not converged. The fully damaged
-  mass (D > 0.99) is 7–17 kg/kg. The 2D cylinder likely damages more per unit mass than a
+  mass (D > 0.99) is 7–17 kg/kg. The eroded particles lie within 78 µm of the surface (99th
+  percentile; 101 µm at 90°, dx 0.625 µm), at most 1.1 % of them below 100 µm: the fixed
+  bottom (150 µm) barely touches ER. The 2D cylinder likely damages more per unit mass than a
   sphere (its stress field decays more slowly); that reduction is not measured.
 * Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
   with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),

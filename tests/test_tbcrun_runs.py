@@ -248,7 +248,9 @@ def test_process_workers_end_with_their_runner(tmp_path):
         "ex, close = make_executor('processes', 1)\n"
         "ex.submit(time.sleep, 120)\n"
         "while not ex._processes: time.sleep(0.05)\n"
-        f"open({str(pidfile)!r}, 'w').write(' '.join(map(str, ex._processes)))\n"
+        # written then renamed: the test never reads a created but still empty file
+        f"open({str(pidfile) + '.tmp'!r}, 'w').write(' '.join(map(str, ex._processes)))\n"
+        f"import os; os.replace({str(pidfile) + '.tmp'!r}, {str(pidfile)!r})\n"
         "time.sleep(120)\n")
     runner = subprocess.Popen([sys.executable, "-c", script])
     try:
