@@ -134,9 +134,14 @@ def build(cfg: AWJConfig):
     return sim, info
 
 
+def detached_mask(x0, x, dx):
+    """Coating particles lifted more than dx above the original surface (the top of ``x0``)."""
+    return x[:, 1] > x0[:, 1].max() + dx
+
+
 def eroded_mask(x0, x, rho, dx, drop):
     """SPEC: coating particles that left the coating (density below initial, or detached)."""
-    return (rho < (1.0 - drop) * RHO_ZRO2) | (x[:, 1] > x0[:, 1].max() + dx)
+    return (rho < (1.0 - drop) * RHO_ZRO2) | detached_mask(x0, x, dx)
 
 
 def pit_profile(x, eroded, dx, width, z_surface=0.0, bin_dx=2.0):

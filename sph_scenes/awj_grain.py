@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from sph_scenes import run_recorded
-from sph_scenes.awj import RHO_ABR, add_target
+from sph_scenes.awj import RHO_ABR, add_target, detached_mask, eroded_mask, pit_profile
 from tbcrun import Config, param
 
 
@@ -94,7 +94,6 @@ def build(cfg: GrainImpactConfig):
 
 
 def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
-    from sph_scenes.awj import eroded_mask, pit_profile
     from sph_scenes.impact import crater
 
     outdir = Path(outdir)
@@ -127,7 +126,8 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     x1 = np.array(s.x)
     D = np.array(s.damage[:nt])
     er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
-    detached = x1[:nt, 1] > x0[:, 1].max() + dx      # the second half of the eroded rule alone
+    m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
+    m_dmg = float(mass[D > 0.99].sum())
     cr = crater(x0, x1[:nt], info["z_surface"], dx, 2, 0.5 * cfg.grain_diameter_m)
     pit = pit_profile(x1[:nt], er, dx, cfg.target_width_m, z_surface=info["z_surface"])
     mg = grain_mass_kg_per_m(cfg)
@@ -144,11 +144,9 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
         angle_deg=cfg.angle_deg, speed_m_per_s=cfg.speed_m_per_s, grain_diameter_m=cfg.grain_diameter_m,
         grain_mass_kg_per_m=mg, grain_mass_lattice_kg_per_m=info["grain_mass_lattice_kg"],
         grain_kinetic_energy_J_per_m=0.5 * mg * cfg.speed_m_per_s ** 2,
-        eroded_mass_kg_per_m=float(mass[er].sum()), eroded_mass_cumulative_kg_per_m=float(mass[ever].sum()),
-        damaged_mass_kg_per_m=float(mass[D > 0.99].sum()),
-        detached_mass_kg_per_m=float(mass[detached].sum()),
-        ER_eroded=float(mass[er].sum()) / mg, ER_damaged=float(mass[D > 0.99].sum()) / mg,
-        ER_detached=float(mass[detached].sum()) / mg,
+        eroded_mass_kg_per_m=m_er, eroded_mass_cumulative_kg_per_m=float(mass[ever].sum()),
+        damaged_mass_kg_per_m=m_dmg, detached_mass_kg_per_m=m_det,
+        ER_eroded=m_er / mg, ER_damaged=m_dmg / mg, ER_detached=m_det / mg,
         damaged_depth_m=float(dz.max()) if dz.size else 0.0,
         crater_depth_m=cr["depth_m"], crater_width_m=cr["width_m"], crater_area_m2=cr["area_m2"],
         pit_depth_m=pit["pit_depth_m"], pit_width_m=pit["pit_width_m"],

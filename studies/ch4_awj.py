@@ -247,7 +247,7 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     if _n(1.0, 30.0) in by:
         m = by[_n(1.0, 30.0)].metrics
         er = m["eroded_mass_kg_per_m"] / m["abrasive_mass_kg_per_m"]
-        mdot_w = mdot * (1.0 - 0.01) / 0.01          # water flow that carries 1 wt % abrasive
+        mdot_w = water_flow_kg_per_s(cfg)          # water flow that carries 1 wt % abrasive
         page.heading("Exposure times (series C, 1 wt %, 30°)")
         page.text(f"Time scaling: the {m['t_end_s'] * 1e6:.2f} µs window delivers {m['abrasive_mass_kg_per_m']:.3e} kg/m "
                   f"of abrasive (realised {m['realised_wt_percent']:.2f} wt %) and erodes {m['eroded_mass_kg_per_m']:.3e} "
@@ -258,8 +258,7 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
                   f"and ṁ_w = ṁ (1 − w)/w = {mdot_w:.3g} kg/s at w = 1 %.")
         rows_e, e_abr, e_w = [], None, None
         if _n(0.0, 30.0) in by:
-            w0 = by[_n(0.0, 30.0)].metrics
-            er_w = w0["eroded_mass_kg_per_m"] / w0["water_mass_kg_per_m"]
+            er_w = water_erosion_ratio(by, 30.0)
             er_a = (m["eroded_mass_kg_per_m"] - er_w * m["water_mass_kg_per_m"]) / m["abrasive_mass_kg_per_m"]
             e_abr = [er_a * mdot * t for t in cfg.exposure_times_s]
             e_w = [er_w * mdot_w * t for t in cfg.exposure_times_s]
@@ -312,6 +311,18 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
                             for o in outcomes + grain_runs}
+
+
+def water_flow_kg_per_s(cfg: AWJStudyConfig, wt_percent: float = 1.0) -> float:
+    """Water flow ṁ (1 − w)/w [kg/s] that carries the abrasive flow ṁ at w = ``wt_percent``."""
+    w = wt_percent / 100.0
+    return cfg.abrasive_flow_kg_per_s * (1.0 - w) / w
+
+
+def water_erosion_ratio(jet_by, angle_deg: float) -> float:
+    """ER_w = eroded mass / water mass of the water-only jet run at ``angle_deg`` [kg/kg] (NaN if absent)."""
+    o = jet_by.get(_n(0.0, angle_deg))
+    return o.metrics["eroded_mass_kg_per_m"] / o.metrics["water_mass_kg_per_m"] if o else float("nan")
 
 
 def grains_in_jet(outcomes) -> list[dict]:
@@ -370,8 +381,7 @@ def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> No
     # resolution
     res = {}
     for o in grains:
-        if o.spec.name == _g(o.metrics["angle_deg"]) or o.spec.name.startswith(_g(o.metrics["angle_deg"]) + "-dx"):
-            res.setdefault(o.metrics["angle_deg"], []).append(o)
+        res.setdefault(o.metrics["angle_deg"], []).append(o)
     res = {a: sorted(v, key=lambda o: -o.metrics["dx_m"]) for a, v in res.items() if len(v) > 1}
     if res:
         fig, ax = plt.subplots(1, 2, figsize=(13, 4))
@@ -414,9 +424,8 @@ def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> No
     r_abr = er_g * mdot
     zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
     C = fit_zeng_kim_efficiency(r_abr, zk) if np.any(zk > 0) and np.any(r_abr > 0) else float("nan")
-    mdot_w = mdot * (1.0 - 0.01) / 0.01
-    r_w = np.array([jet_by[_n(0.0, a)].metrics["eroded_mass_kg_per_m"] / jet_by[_n(0.0, a)].metrics["water_mass_kg_per_m"]
-                    * mdot_w if _n(0.0, a) in jet_by else float("nan") for a in ang])
+    mdot_w = water_flow_kg_per_s(cfg)
+    r_w = np.array([water_erosion_ratio(jet_by, a) * mdot_w for a in ang])
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.plot(ang, r_abr, "o-", label=f"SPH, one grain (dx {g.dx_m * 1e6:g} µm), R = ER ṁ")
     ax.plot(ang, C * zk, "k--", label=f"Zeng–Kim, C = {C:.3g} (fitted)")
