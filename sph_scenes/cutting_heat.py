@@ -3,7 +3,9 @@
 Model (stated reductions and choices):
 
 * Coating: ``geometry.sph_columnar_layer`` — 2D plane strain (the x–z section through the
-  axes of a row of 10 µm columns, SPEC's "legitimate reduction") or 3D. Each column is its
+  axes of a row of 10 µm columns, SPEC's "legitimate reduction") or 3D: a slab of
+  ``n_columns_y`` columns, periodic across, so that both stand for a cut far wider than the
+  chip (in 3D the cylinders leave intercolumnar gap material, one body). Each column is its
   own SPH body (``column_bodies``): across column boundaries only compressive pressure and
   artificial viscosity act (no tension, no shear), the intercolumnar weakness of EB-PVD.
   Zirconia: JH-2 polynomial EOS (K1 130.95 GPa) + JH-2 strength (SPEC constants; no published
@@ -55,10 +57,10 @@ T0_K = 293.15
 
 @dataclass(frozen=True)
 class CuttingConfig(Config):
-    dim: int = param(2, doc="2 = plane strain, 3 = 3D slab", choices=(2, 3))
+    dim: int = param(2, doc="2 = plane strain, 3 = 3D slab periodic across (y)", choices=(2, 3))
     dx_m: float = param(2.5e-6, unit="m", doc="particle spacing (divides 10 µm)", gt=0.0)
     n_columns_x: int = param(20, doc="columns along the cut", ge=2)
-    n_columns_y: int = param(2, doc="columns across (3D only)", ge=1)
+    n_columns_y: int = param(2, doc="columns across, the period of the 3D slab (3D only)", ge=1)
     column_diameter_m: float = param(10e-6, unit="m", doc="column diameter", gt=0.0)
     height_m: float = param(150e-6, unit="m", doc="coating height", gt=0.0)
     column_bodies: bool = param(True, doc="each column its own body (no tension/shear across column boundaries)")
@@ -107,6 +109,30 @@ def tool_spec(cfg: CuttingConfig):
                       leading_x_m=cfg.n_columns_x * cfg.column_diameter_m + cfg.dx_m)
 
 
+H_OVER_DX = 1.3      # smoothing length over spacing (Simulation.add_block's default)
+
+
+def periodic_slab_box(cfg: CuttingConfig) -> dict:
+    """Solver options of the 3D slab: periodic across (y), so the slab of ``n_columns_y``
+    columns stands for an infinitely wide cut, the 3D counterpart of the plane-strain
+    section. The x and z extents only size the cell grid (open axes; particles beyond them
+    still find their neighbours). The neighbour cut-off must not exceed half the period."""
+    import sph_ext._core as core
+
+    period = cfg.n_columns_y * cfg.column_diameter_m
+    cutoff = 2.0 * H_OVER_DX * cfg.dx_m * (1.0 + core.SolverParams().neighbor_skin)   # Wendland C2: support 2h
+    if cutoff > 0.5 * period:
+        need = math.ceil(2.0 * cutoff / cfg.column_diameter_m)
+        raise ValueError(f"CuttingConfig: the periodic 3D slab of n_columns_y = {cfg.n_columns_y} columns "
+                         f"({period * 1e6:g} um) is shorter than twice the neighbour cut-off "
+                         f"({cutoff * 1e6:.3g} um at dx {cfg.dx_m * 1e6:g} um); use n_columns_y >= {need} "
+                         "or a smaller dx")
+    length = cfg.n_columns_x * cfg.column_diameter_m
+    margin = cfg.cut_length_m + 2.0 * cfg.height_m
+    return dict(periodic=[False, True, False], box_lo=[-margin, 0.0, -4.0 * cfg.dx_m],
+                box_hi=[length + margin, period, cfg.height_m + margin])
+
+
 def build(cfg: CuttingConfig):
     import sph_ext as sx
 
@@ -115,7 +141,10 @@ def build(cfg: CuttingConfig):
 
     layer = sph_columnar_layer(dx_m=cfg.dx_m, dim=cfg.dim, nx=cfg.n_columns_x, ny=cfg.n_columns_y,
                                column_diameter_m=cfg.column_diameter_m, height_m=cfg.height_m)
-    sim = sx.Simulation(cfg.dim, heat=cfg.heat, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
+    opts = {}
+    if cfg.dim == 3:
+        opts = periodic_slab_box(cfg)
+    sim = sx.Simulation(cfg.dim, heat=cfg.heat, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, **opts)
     zr = sim.add_material(zirconia_scaled(cfg.mass_scale))
     x = np.asarray(layer.positions_m)
     cid = np.asarray(layer.column_id)
@@ -125,7 +154,8 @@ def build(cfg: CuttingConfig):
     x, bodies, fixed = x[order], bodies[order], fixed[order]
     for b in np.unique(bodies):
         sel = bodies == b
-        sim.add_block(x[sel], zr, cfg.dx_m, rho=RHO_ZRO2 * cfg.mass_scale, body=int(b), fixed=fixed[sel], T=T0_K)
+        sim.add_block(x[sel], zr, cfg.dx_m, rho=RHO_ZRO2 * cfg.mass_scale, body=int(b), fixed=fixed[sel], T=T0_K,
+                      h_over_dx=H_OVER_DX)
     spec = tool_spec(cfg)
     vel = [-cfg.speed_m_per_s] + [0.0] * (cfg.dim - 1)
     if cfg.dim == 2:
@@ -141,9 +171,10 @@ def build(cfg: CuttingConfig):
     return sim, dict(x0=x, tool=k, spec=spec, width_m=width, column_id=bodies)
 
 
-def chip_form(x0, x1, surface_z, dx, cut_start_x, cut_end_x):
+def chip_form(x1, surface_z, dx, period_y_m=None):
     """Particles displaced above the original surface by more than dx/2 (the chip) and their
-    fragments (connected at distance < 1.6 dx)."""
+    fragments (connected at distance < 1.6 dx; across the periodic y boundary of the 3D slab
+    when ``period_y_m`` is given)."""
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
@@ -151,7 +182,14 @@ def chip_form(x0, x1, surface_z, dx, cut_start_x, cut_end_x):
     n = int(chip.sum())
     if n == 0:
         return dict(chip_particles=0, chip_fragments=0, largest_fragment_fraction=0.0, chip_height_m=0.0)
-    tree = cKDTree(x1[chip])
+    xc = x1[chip]
+    box = None
+    if period_y_m is not None:   # cKDTree's torus needs every axis in [0, L): open axes get L = 3 x their span
+        xc = xc - xc.min(axis=0)
+        xc[:, 1] = np.mod(x1[chip, 1], period_y_m)
+        box = 3.0 * (xc.max(axis=0) + dx)
+        box[1] = period_y_m
+    tree = cKDTree(xc, boxsize=box)
     g = tree.sparse_distance_matrix(tree, 1.6 * dx, output_type="coo_matrix")
     nc, lab = connected_components(g, directed=False)
     big = np.bincount(lab).max()
@@ -195,7 +233,8 @@ def run(cfg: CuttingConfig, outdir, progress=None) -> dict:
     # the history holds F per metre of width (2D: the solver's force per metre of depth)
     fx_per_width = fx_stable
     x1 = np.array(s.x)
-    chip = chip_form(info["x0"], x1, cfg.height_m, cfg.dx_m, None, None)
+    period = cfg.n_columns_y * cfg.column_diameter_m if cfg.dim == 3 else None
+    chip = chip_form(x1, cfg.height_m, cfg.dx_m, period_y_m=period)
     wil = float(williams_cutting_force_per_width(mu=cfg.friction, rake_deg=cfg.rake_deg, depth_m=cfg.depth_of_cut_m))
     sy0 = intact_strength_at_zero_pressure()
     wil0 = float(williams_cutting_force_per_width(mu=cfg.friction, rake_deg=cfg.rake_deg, depth_m=cfg.depth_of_cut_m,

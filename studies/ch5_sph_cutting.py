@@ -2,8 +2,8 @@
 
 Design matrix: depth 20/30/40 µm × speed 2.5/5 m/s × edge radius 0/10 µm × rake 26.6/11.6°
 (clearance 18.4°, Coulomb friction 0.2). Extra runs: a resolution series (speed against
-accuracy), a mass-scaling check (the reference case at a smaller s, 1 = unscaled), the columns-as-separate-bodies variant and,
-when enabled, a 3D slab against the 2D plane-strain model.
+accuracy), a mass-scaling check (the reference case at a smaller s, 1 = unscaled), the columns-as-separate-bodies variant and
+the plane-strain model against a 3D slab (periodic across) on a smaller block (``ref3d_scene``).
 
 Model: :mod:`sph_scenes.cutting_heat` — plane-strain 2D section of the SPEC coating, JH-2
 zirconia, plastic work → heat (fraction 1.0) and friction heat into the coating, conduction
@@ -53,7 +53,13 @@ class CuttingStudyConfig(Config):
                                                doc="dx of the resolution series (20 µm, 5 m/s, sharp, 26.6°)", gt=0.0)
     mass_scale_check_s: float = param(10.0, doc="rerun the reference case with this mass scale (0: no run)", ge=0.0)
     column_bodies_check: bool = param(True, doc="rerun the reference case with the other column_bodies")
-    ref3d: bool = param(False, doc="run the reference case as a 3D slab (two columns thick)")
+    ref3d: bool = param(True, doc="run the plane-strain / 3D pair of the reference case on ref3d_scene")
+    # the pair's block: 12 columns, 80 µm tall, 60 µm of travel, so that the 3D slab at dx 2.5 µm
+    # (cylinders with gap material between them, 2 columns across) costs about 40 min on 1 thread
+    ref3d_scene: CuttingConfig = param(CuttingConfig(dx_m=2.5e-6, n_columns_x=12, n_columns_y=2, height_m=80e-6,
+                                                     cut_length_m=60e-6, frames=2),
+                                       doc="scene of the plane-strain / 3D pair (its dim is set per run; depth, "
+                                           "speed, edge and rake are the reference case's)")
 
 
 def _name(d, v, r, a):
@@ -80,7 +86,11 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
         runs.append(RunSpec("columns-" + ("continuum" if ref.column_bodies else "bodies"),
                             replace(ref, column_bodies=not ref.column_bodies, frames=2)))
     if cfg.ref3d:
-        runs.append(RunSpec("ref3d", replace(ref, dim=3, frames=2), cost=10.0))
+        pair = replace(cfg.ref3d_scene, depth_of_cut_m=ref.depth_of_cut_m, speed_m_per_s=ref.speed_m_per_s,
+                       edge_radius_m=ref.edge_radius_m, rake_deg=ref.rake_deg)
+        across = pair.n_columns_y * pair.column_diameter_m / pair.dx_m
+        runs.append(RunSpec("ref3d-slab", replace(pair, dim=3), cost=across))   # the longest run: start it first
+        runs.append(RunSpec("ref3d-plane-strain", replace(pair, dim=2)))
     return runs
 
 
@@ -96,7 +106,7 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sph_scenes.cutting_heat import intact_strength_at_zero_pressure
+    from sph_scenes.cutting_heat import T0_K, intact_strength_at_zero_pressure
     from tbc_analysis.analytic.cutting import williams_cutting_force_per_width
 
     main = [o for o in outcomes if o.spec.name.startswith("h")]
@@ -199,6 +209,27 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
         page.table("Reference case (20 µm, 5 m/s, sharp, 26.6°) under changed numerics",
                    ["run", "dim", "dx (µm)", "mass scale", "particles", "stable F_x (N/m)", "peak F_x (N/m)",
                     "max T (°C)", "chip fragments", "wall (s)"], rows, csv_name="checks.csv")
+        pair = {o.metrics["dim"]: o.metrics for o in extra if o.spec.name.startswith("ref3d-")}
+        if len(pair) == 2:
+            m2, m3 = pair[2], pair[3]
+            rel = {k: m3[k] / m2[k] - 1.0 for k in ("fx_stable_N_per_m", "fx_max_N_per_m", "fz_stable_N_per_m")}
+            rel["T_rise"] = (m3["T_max_K"] - T0_K) / (m2["T_max_K"] - T0_K) - 1.0
+            page.text(f"Plane strain against 3D (`ref3d-*`, {cfg.ref3d_scene.n_columns_x} columns, "
+                      f"{cfg.ref3d_scene.height_m * 1e6:g} µm tall, dx {m2['dx_m'] * 1e6:g} µm, s = {m2['mass_scale']:g}; "
+                      f"3D slab {cfg.ref3d_scene.n_columns_y} columns across, periodic): the 3D slab changes the "
+                      f"stable F_x by {100 * rel['fx_stable_N_per_m']:+.1f} %, the peak F_x by "
+                      f"{100 * rel['fx_max_N_per_m']:+.1f} %, the stable F_z by {100 * rel['fz_stable_N_per_m']:+.1f} % "
+                      f"and the maximum temperature rise by {100 * rel['T_rise']:+.1f} %, for "
+                      f"{m3['engine_wall_s'] / max(m2['engine_wall_s'], 1e-9):.0f}× the wall time. "
+                      + ("At dx 5 µm each column is 2 × 2 particles with no gap material, so the slab stays uniform "
+                         "across and the pair measures the 3D discretisation only; at dx 2.5 µm the cylinders leave "
+                         "gap material between them, the 3D structure that the section through the column axes "
+                         "omits." if m2["dx_m"] > 4e-6 else
+                         "At this dx the cylinders leave gap material between them (21 % of the cross-section), "
+                         "the 3D structure that the section through the column axes omits."))
+            metrics["plane_strain_vs_3d"] = dict(dx_m=m2["dx_m"], mass_scale=m2["mass_scale"],
+                                                 relative_change=rel, wall_s_2d=m2["engine_wall_s"],
+                                                 wall_s_3d=m3["engine_wall_s"])
         res = sorted([o for o in extra + refm if o.spec.name.startswith("res-") or o in refm],
                      key=lambda o: -o.metrics["dx_m"])
         if len(res) > 1:
@@ -237,6 +268,7 @@ STUDY = Study(
     report=report,
     quick={"scene": {"dx_m": 5e-6, "n_columns_x": 12, "height_m": 80e-6, "cut_length_m": 60e-6, "frames": 3,
                      "mass_scale": 100.0},
-           "speeds_m_per_s": (5.0,), "resolution_dx_m": (5e-6, 2.5e-6), "mass_scale_check_s": 10.0},
+           "speeds_m_per_s": (5.0,), "resolution_dx_m": (5e-6, 2.5e-6), "mass_scale_check_s": 10.0,
+           "ref3d_scene": {"dx_m": 5e-6, "n_columns_y": 3, "mass_scale": 100.0, "frames": 0}},
     description=__doc__,
 )

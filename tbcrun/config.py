@@ -328,15 +328,18 @@ def _check_keys(cls: type[Config], data: Mapping[str, Any], where: str) -> None:
             _check_keys(tp, v, f"{where}.{k}")
 
 
-def describe(cls: type[Config], prefix: str = "") -> list[tuple[str, str, str, str, str]]:
-    """Rows (key, default, unit, allowed, description) for help texts and reports."""
+def describe(cls: type[Config], prefix: str = "", default: Config | None = None) -> list[tuple[str, str, str, str, str]]:
+    """Rows (key, default, unit, allowed, description) for help texts and reports.
+
+    A nested configuration shows the values of its parent's default (``default``), which
+    may differ from its own class defaults."""
     rows = []
     hints = typing.get_type_hints(cls)
-    default = cls()
+    default = cls() if default is None else default
     for f in fields(cls):
         tp = hints[f.name]
         if isinstance(tp, type) and issubclass(tp, Config):
-            rows += describe(tp, prefix=f"{prefix}{f.name}.")
+            rows += describe(tp, prefix=f"{prefix}{f.name}.", default=getattr(default, f.name))
             continue
         rows.append(
             (

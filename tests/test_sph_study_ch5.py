@@ -15,11 +15,15 @@ from tbc_analysis.analytic.cutting import williams_cutting_force_per_width
 from tbcrun import run_study
 
 
+SMALL = dict(dx_m=5e-6, n_columns_x=8, height_m=50e-6, cut_length_m=25e-6)   # block of the cheap checks
+
+
 @pytest.fixture(scope="module")
 def outcomes(tmp_path_factory):
     root = tmp_path_factory.mktemp("ch5")
     cfg = STUDY.config(quick=True, data={"edge_radii_m": (0.0,), "rakes_deg": (26.6,), "resolution_dx_m": (5e-6,),
-                                         "mass_scale_check_s": 0.0, "column_bodies_check": False})
+                                         "mass_scale_check_s": 0.0, "column_bodies_check": False,
+                                         "ref3d_scene": dict(SMALL, n_columns_y=3, mass_scale=100.0, frames=0)})
     out = run_study(STUDY, cfg, results_root=root / "res", reports_root=root / "rep",
                     executor="processes", workers=2, stream=io.StringIO())
     return root, {o.spec.name: o for o in out}
@@ -27,7 +31,8 @@ def outcomes(tmp_path_factory):
 
 def test_runs_and_page(outcomes):
     root, out = outcomes
-    assert set(out) == {"h20-v5-r0-rake26.6", "h30-v5-r0-rake26.6", "h40-v5-r0-rake26.6"}
+    assert set(out) == {"h20-v5-r0-rake26.6", "h30-v5-r0-rake26.6", "h40-v5-r0-rake26.6", "ref3d-slab",
+                        "ref3d-plane-strain"}
     assert all(o.ok for o in out.values()), {k: o.error for k, o in out.items()}
     for f in ("index.html", "fx_tmax_time.png", "fx_vs_depth.png", "chip_form.png", "cutting_runs.csv"):
         assert (root / "rep" / "ch5" / f).stat().st_size > 100
@@ -44,8 +49,8 @@ def test_heat_balance_bounds_the_temperature(outcomes):
         assert m["heat_J"] == pytest.approx(W, rel=1e-6)
         # mean rise = W / (M c_p) (adiabatic faces); M c_p is the physical one despite mass scaling
         mcp = m["heat_capacity_J_per_K"]
-        assert mcp == pytest.approx(m["n_particles"] * 5850.0 * m["mass_scale"] * m["dx_m"] ** 2 * CP_ZRO2 / m["mass_scale"],
-                                    rel=1e-9)
+        assert mcp == pytest.approx(m["n_particles"] * 5850.0 * m["mass_scale"] * m["dx_m"] ** m["dim"] * CP_ZRO2
+                                    / m["mass_scale"], rel=1e-9)
         assert m["T_mean_rise_K"] <= W / mcp * (1 + 1e-9)
         # the hottest particle is hotter than the mean and colder than all the heat in one particle
         m1cp = mcp / m["n_particles"]
@@ -90,3 +95,41 @@ def test_mass_scaling_similarity(tmp_path):
     # so the same cut at twice the speed (four times s v²) needs more work from the tool
     c = run(CuttingConfig(**base, mass_scale=100.0, speed_m_per_s=5.0), tmp_path / "c")
     assert c["tool_work_J"] > 1.2 * a["tool_work_J"]
+
+
+def test_plane_strain_against_the_periodic_3d_slab(outcomes, tmp_path):
+    """The 3D slab, periodic across, against the plane-strain section on the same block. At dx 5 µm
+    each column is 2 x 2 particles with no gap material, so the slab stays uniform across and its
+    force per width must not depend on the period (3 or 4 columns: exact translation invariance).
+    Against plane strain it differs by the 3D kernel and neighbourhood only, the same cut: measured
+    on this short block (25 µm travel) tool work per width -19 %, peak F_x +11 %, stable F_x -23 %
+    (within its fluctuation, std 1000 N/m); on the quick block (60 µm travel) -7 %, +2 %, -3 %."""
+    import json
+
+    from tbcrun.config import replace
+
+    root, out = outcomes
+    m2, m3 = out["ref3d-plane-strain"].metrics, out["ref3d-slab"].metrics
+    assert (m2["dim"], m3["dim"]) == (2, 3) and m3["n_particles"] == 6 * m2["n_particles"]
+    slab_width = 3 * 10e-6
+    assert m3["tool_work_J"] / slab_width == pytest.approx(m2["tool_work_J"], rel=0.3)
+    assert m3["fx_max_N_per_m"] == pytest.approx(m2["fx_max_N_per_m"], rel=0.3)
+    assert abs(m3["fx_stable_N_per_m"] - m2["fx_stable_N_per_m"]) < m2["fx_stable_std_N_per_m"]
+    page = json.loads((root / "rep" / "ch5" / "metrics.json").read_text())["plane_strain_vs_3d"]
+    assert page["relative_change"]["fx_stable_N_per_m"] == pytest.approx(m3["fx_stable_N_per_m"] / m2["fx_stable_N_per_m"] - 1)
+    wider = run(replace(out["ref3d-slab"].spec.config, n_columns_y=4), tmp_path / "y4")
+    assert wider["n_particles"] == 8 * m2["n_particles"]
+    f3 = np.load(out["ref3d-slab"].folder.path / "fields.npz")["h_force_x_N"]
+    f4 = np.load(tmp_path / "y4" / "fields.npz")["h_force_x_N"]
+    np.testing.assert_allclose(f4, f3, rtol=1e-6, atol=1e-6 * np.abs(f3).max())
+
+
+def test_periodic_slab_refuses_a_period_below_twice_the_cutoff_and_joins_chips_across_it():
+    from sph_scenes.cutting_heat import build, chip_form
+
+    with pytest.raises(ValueError, match=r"n_columns_y = 2 .* use n_columns_y >= 3"):
+        build(CuttingConfig(dim=3, n_columns_y=2, **SMALL))
+    dx, W = 5e-6, 30e-6
+    x1 = np.array([[10e-6, 0.2 * dx, 60e-6], [10e-6, W - 0.2 * dx, 60e-6], [40e-6, 15e-6, 60e-6]])
+    assert chip_form(x1, 50e-6, dx, period_y_m=W)["chip_fragments"] == 2     # the first two touch across y = 0
+    assert chip_form(x1, 50e-6, dx)["chip_fragments"] == 3

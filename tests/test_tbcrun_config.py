@@ -101,6 +101,16 @@ def test_replace_and_describe():
 
 
 @dataclass(frozen=True)
+class Rig(Config):
+    ball: Tool = param(Tool(rake_deg=0.0, shape="ball"))
+
+
+def test_describe_shows_the_parents_default_of_a_nested_config():
+    shown = {row[0]: row[1] for row in describe(Rig)}
+    assert shown == {"ball.rake_deg": "0.0", "ball.shape": "'ball'"}   # not Tool()'s 11.6 and 'wedge'
+
+
+@dataclass(frozen=True)
 class Pairs(Config):
     points: tuple[tuple[float, int], ...] = param(((1.0, 2),), gt=0)
 
