@@ -37,6 +37,7 @@ __all__ = [
     "load_config",
     "parse_overrides",
     "to_dict",
+    "to_record",
     "describe",
     "replace",
     "merge",
@@ -57,13 +58,20 @@ def param(
     le: float | None = None,
     lt: float | None = None,
     choices: tuple | None = None,
+    record_default: bool = True,
 ) -> Any:
     """Declare a configuration field with its unit, description and bounds.
 
     ``ge``/``gt``/``le``/``lt`` bound numbers (and each element of a tuple of
     numbers); ``choices`` restricts a value to a fixed set.
+
+    ``record_default=False`` is for a field added to a configuration that already has
+    results: a run's record (``config.json`` and the hash that names its folder,
+    :func:`to_record`) leaves the field out while it holds its default, so every run made
+    before the field existed keeps its identity and is reused. Such a default must never
+    change afterwards (a changed default would silently mean something else for those runs).
     """
-    meta = dict(unit=unit, doc=doc, ge=ge, gt=gt, le=le, lt=lt, choices=choices)
+    meta = dict(unit=unit, doc=doc, ge=ge, gt=gt, le=le, lt=lt, choices=choices, record_default=record_default)
     if isinstance(default, (list, dict, set)):
         raise TypeError("use a tuple for sequence defaults (configs are frozen)")
     if dataclasses.is_dataclass(default):
@@ -241,6 +249,29 @@ def to_dict(cfg: Config) -> dict[str, Any]:
         return v
 
     return conv(cfg)
+
+
+def to_record(cfg: Config) -> dict[str, Any]:
+    """:func:`to_dict` without the fields declared ``record_default=False`` that hold their
+    default (at every level of nesting): what identifies a run (:class:`tbcrun.runs.RunSpec`)."""
+    def conv(v: Any) -> Any:
+        if dataclasses.is_dataclass(v):
+            out = {}
+            for f in fields(v):
+                value = getattr(v, f.name)
+                if not f.metadata.get("record_default", True) and value == _default_of(f):
+                    continue
+                out[f.name] = conv(value)
+            return out
+        if isinstance(v, tuple):
+            return [conv(x) for x in v]
+        return v
+
+    return conv(cfg)
+
+
+def _default_of(f: dataclasses.Field) -> Any:
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default
 
 
 def replace(cfg: Config, **changes: Any) -> Config:

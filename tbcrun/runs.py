@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from .config import Config, collect_inputs, to_dict
+from .config import Config, collect_inputs, to_dict, to_record
 from .provenance import versions
 
 DONE, RUNNING, FAILED, MISSING = "done", "running", "failed", "missing"
@@ -73,7 +73,7 @@ class RunSpec:
         rec = {
             "name": self.name,
             "config_type": f"{cls.__module__}.{cls.__qualname__}",
-            "config": to_dict(self.config),
+            "config": to_record(self.config),
             "seed": self.seed,
         }
         inputs = collect_inputs(self.config)
@@ -200,6 +200,7 @@ class RunFolder:
             "host": socket.gethostname(),
             "pid": os.getpid(),
             "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
+            "config_resolved": to_dict(self.spec.config),   # config.json leaves out late fields at default
             "versions": versions(),
         }
         self._write("meta.json", meta)

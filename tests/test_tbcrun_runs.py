@@ -272,3 +272,30 @@ def test_process_workers_end_with_their_runner(tmp_path):
     finally:
         if runner.poll() is None:
             runner.kill()
+
+
+@dataclass(frozen=True)
+class PointLater(Config):
+    """``Point`` after a release added a field: runs made before keep their identity."""
+    x: float = param(1.0, gt=0.0)
+    crash: bool = param(False)
+    dim: int = param(2, choices=(2, 3), record_default=False)
+
+
+def test_a_field_added_with_record_default_false_keeps_earlier_runs():
+    old, new = RunSpec("p", Point(x=2.0)), RunSpec("p", PointLater(x=2.0))
+    rec = new.record()
+    assert rec["config"] == old.record()["config"] and "dim" not in rec["config"]
+    assert new.config_hash != RunSpec("p", PointLater(x=2.0, dim=3)).config_hash   # a set value counts
+    assert RunSpec("p", PointLater(x=2.0, dim=3)).record()["config"]["dim"] == 3
+    # the type name still differs here; a field added to the same class keeps the whole hash
+    assert {k: v for k, v in rec.items() if k != "config_type"} == \
+        {k: v for k, v in old.record().items() if k != "config_type"}
+
+
+def test_the_resolved_configuration_is_kept_in_meta(tmp_path):
+    spec = RunSpec("p", PointLater(x=2.0))
+    folder = RunFolder(tmp_path, "toy", spec)
+    folder.end(folder.begin(), DONE, 0.0)
+    assert json.loads((folder.path / "config.json").read_text())["config"] == {"x": 2.0, "crash": False}
+    assert json.loads((folder.path / "meta.json").read_text())["config_resolved"] == {"x": 2.0, "crash": False, "dim": 2}
