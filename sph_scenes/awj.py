@@ -71,15 +71,17 @@ def standoff_of(cfg: AWJConfig) -> float:
 
 
 def add_target(sim, width_m: float, depth_m: float, dx: float) -> np.ndarray:
-    """The SPEC ZrO2 target (JH-2) as body 0: width × depth below z = 0, the bottom and the sides
-    fixed (two particle rows), the top free. Returns the particle positions (n, 2) [m]."""
+    """The SPEC ZrO2 target (JH-2) as body 0: width × depth below z = 0 (3D: width × width ×
+    depth, centred on x = y = 0), the bottom and the sides fixed (two particle rows), the top
+    free. Returns the particle positions (n, sim.dim) [m], z last."""
     import sph_ext as sx
     from sph_ext import materials as M
 
     zr = sim.add_material(M.zirconia())
     hw = 0.5 * width_m
-    xt = sx.lattice([-hw, -depth_m], [hw, 0.0], dx)
-    fixed = ((xt[:, 1] < -depth_m + 2 * dx) | (np.abs(xt[:, 0]) > hw - 2 * dx)).astype(np.int8)
+    lateral = sim.dim - 1
+    xt = sx.lattice([-hw] * lateral + [-depth_m], [hw] * lateral + [0.0], dx)
+    fixed = ((xt[:, -1] < -depth_m + 2 * dx) | np.any(np.abs(xt[:, :-1]) > hw - 2 * dx, axis=1)).astype(np.int8)
     sim.add_block(xt, zr, dx, body=0, fixed=fixed)
     return xt
 
@@ -136,7 +138,7 @@ def build(cfg: AWJConfig):
 
 def detached_mask(x0, x, dx):
     """Coating particles lifted more than dx above the original surface (the top of ``x0``)."""
-    return x[:, 1] > x0[:, 1].max() + dx
+    return x[:, -1] > x0[:, -1].max() + dx
 
 
 def eroded_mask(x0, x, rho, dx, drop):

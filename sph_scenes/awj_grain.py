@@ -10,7 +10,8 @@ resolved. The jet runs therefore measure the water's erosion only. This scene gi
 abrasive's share: one grain at the jet speed and angle on the dry coating, the water film under
 it neglected (an upper bound of the grain's effect: a real film slows it a little).
 
-Model: 2D plane strain (the grain is a cylinder of the grain diameter per metre of depth), SPEC
+Model: 2D plane strain (the grain is a cylinder of the grain diameter per metre of depth) or,
+with ``dim = 3``, a sphere on a square target (width × width × depth; the 2D/3D check), SPEC
 alumina grain (Mie–Grüneisen + elastic, body 1), SPEC ZrO2 target (JH-2 polynomial EOS + JH-2
 strength, body 0), width × depth, bottom and sides fixed (two particle rows), top free. Only
 compressive pressure and artificial viscosity act across the grain–coating interface
@@ -24,8 +25,9 @@ material, is an upper one), the fully damaged mass (JH-2 D > 0.99), the crater (
 downward displacement of the original surface particles: depth, width, cross-section area) and
 the grain's rebound.
 
-The erosion ratio of one grain ER = eroded mass / grain mass (kg/kg, both per metre of depth) is
-what the study scales by the SPEC abrasive flow: R_abr = ER ṁ.
+The erosion ratio of one grain ER = eroded mass / grain mass (kg/kg; both per metre of depth in
+2D, both in kg in 3D, where the mass metrics end in ``_kg`` instead of ``_kg_per_m``) is what
+the study scales by the SPEC abrasive flow: R_abr = ER ṁ.
 """
 from __future__ import annotations
 
@@ -56,18 +58,21 @@ class GrainImpactConfig(Config):
     record_every: int = param(10, doc="steps between history rows", ge=1)
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
+    dim: int = param(2, doc="2 = plane strain (a cylinder), 3 = a sphere on a square target", choices=(2, 3),
+                     record_default=False)
 
 
 def grain_mass_kg_per_m(cfg: GrainImpactConfig) -> float:
-    """Exact mass of the grain cylinder per metre of depth [kg/m]."""
-    return RHO_ABR * math.pi * (0.5 * cfg.grain_diameter_m) ** 2
+    """Exact mass of the grain: the cylinder per metre of depth [kg/m] in 2D, the sphere [kg] in 3D."""
+    R = 0.5 * cfg.grain_diameter_m
+    return RHO_ABR * (math.pi * R ** 2 if cfg.dim == 2 else 4.0 / 3.0 * math.pi * R ** 3)
 
 
 def build(cfg: GrainImpactConfig):
     import sph_ext as sx
     from sph_ext import materials as M
 
-    from geometry.spheres import sph_disc
+    from geometry.spheres import sph_disc, sph_sphere
 
     dx = cfg.dx_m
     if cfg.grain_diameter_m < 4 * dx:
@@ -76,20 +81,21 @@ def build(cfg: GrainImpactConfig):
     if cfg.target_width_m < 4 * cfg.grain_diameter_m or cfg.target_depth_m < 2 * cfg.grain_diameter_m:
         raise ValueError("target_width_m must be at least 4 and target_depth_m at least 2 grain diameters "
                          "(the fixed faces would touch the crater)")
-    sim = sx.Simulation(2, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
+    sim = sx.Simulation(cfg.dim, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
     xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx)
     abr = sim.add_material(M.alumina("elastic"))
     a = math.radians(cfg.angle_deg)
     R = 0.5 * cfg.grain_diameter_m
-    z_surface = float(xt[:, 1].max()) + 0.5 * dx
+    z_surface = float(xt[:, -1].max()) + 0.5 * dx
     # the grain's surface one dx above the coating, placed so that its straight path reaches the
-    # surface at x = 0
-    centre = np.array([-(R + dx) / math.tan(a) if a < 0.5 * math.pi - 1e-9 else 0.0, z_surface + R + dx])
-    xg = np.asarray(sph_disc(R, dx, centre).positions_m)
-    vel = cfg.speed_m_per_s * np.array([math.cos(a), -math.sin(a)])
+    # surface at x = 0 (3D: in the plane y = 0)
+    across = [0.0] * (cfg.dim - 2)
+    centre = np.array([-(R + dx) / math.tan(a) if a < 0.5 * math.pi - 1e-9 else 0.0] + across + [z_surface + R + dx])
+    xg = np.asarray((sph_disc if cfg.dim == 2 else sph_sphere)(R, dx, centre).positions_m)
+    vel = cfg.speed_m_per_s * np.array([math.cos(a)] + across + [-math.sin(a)])
     sim.add_block(xg, abr, dx, body=1, velocity=vel)
     info = dict(n_target=len(xt), x0=xt, n_grain=len(xg), z_surface=z_surface, centre=centre,
-                grain_mass_lattice_kg=len(xg) * dx * dx * RHO_ABR)
+                grain_mass_lattice_kg=len(xg) * dx ** cfg.dim * RHO_ABR)
     return sim, info
 
 
@@ -119,7 +125,7 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
                     damaged_mass_kg=float(mass[np.array(s.damage[:nt]) > 0.99].sum()),
                     kinetic_grain_J=float(en["kinetic"][1]), internal_grain_J=float(en["internal"][1]),
                     kinetic_coating_J=float(en["kinetic"][0]), internal_coating_J=float(en["internal"][0]),
-                    grain_vz_m_per_s=float(vg[:, 1].mean()), grain_vx_m_per_s=float(vg[:, 0].mean()))
+                    grain_vz_m_per_s=float(vg[:, -1].mean()), grain_vx_m_per_s=float(vg[:, 0].mean()))
 
     hist, wall, n_frames = run_recorded(sim, s, t_end, cfg.record_every, cfg.frames, outdir, record, progress)
     H = {k: np.array([r[k] for r in hist]) for k in hist[0]}
@@ -128,24 +134,28 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
     m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
     m_dmg = float(mass[D > 0.99].sum())
-    cr = crater(x0, x1[:nt], info["z_surface"], dx, 2, 0.5 * cfg.grain_diameter_m)
-    pit = pit_profile(x1[:nt], er, dx, cfg.target_width_m, z_surface=info["z_surface"])
+    cr = crater(x0, x1[:nt], info["z_surface"], dx, cfg.dim, 0.5 * cfg.grain_diameter_m)
+    # the pit profile in the impact plane (3D: the two lattice rows next to y = 0)
+    band = np.ones(nt, bool) if cfg.dim == 2 else np.abs(x0[:, 1]) < dx
+    pit = pit_profile(x1[:nt][band][:, [0, -1]], er[band], dx, cfg.target_width_m, z_surface=info["z_surface"])
     mg = grain_mass_kg_per_m(cfg)
-    dz = info["z_surface"] - x0[D > 0.99, 1]
+    dz = info["z_surface"] - x0[D > 0.99, -1]
     ke0 = 0.5 * float(np.sum(s.mass[nt:])) * cfg.speed_m_per_s ** 2
     np.savez_compressed(outdir / "fields.npz", final_x_m=x1, n_target=nt, eroded=er, ever_eroded=ever,
                         final_damage=np.array(s.damage), body=np.array(s.body),
                         profile_x_m=pit["profile_x_m"], profile_depth_m=pit["profile_depth_m"],
                         **{f"h_{k}": v for k, v in H.items()})
     en = s.energies()
+    kg = "kg_per_m" if cfg.dim == 2 else "kg"        # 2D: per metre of depth
+    J = "J_per_m" if cfg.dim == 2 else "J"
     metrics = dict(
-        dx_m=dx, n_particles=int(s.n), steps=int(s.steps), engine_wall_s=wall,
+        dim=cfg.dim, dx_m=dx, n_particles=int(s.n), steps=int(s.steps), engine_wall_s=wall,
         particle_steps_per_s=s.n * s.steps / max(wall, 1e-9), t_end_s=float(s.time),
         angle_deg=cfg.angle_deg, speed_m_per_s=cfg.speed_m_per_s, grain_diameter_m=cfg.grain_diameter_m,
-        grain_mass_kg_per_m=mg, grain_mass_lattice_kg_per_m=info["grain_mass_lattice_kg"],
-        grain_kinetic_energy_J_per_m=0.5 * mg * cfg.speed_m_per_s ** 2,
-        eroded_mass_kg_per_m=m_er, eroded_mass_cumulative_kg_per_m=float(mass[ever].sum()),
-        damaged_mass_kg_per_m=m_dmg, detached_mass_kg_per_m=m_det,
+        **{f"grain_mass_{kg}": mg, f"grain_mass_lattice_{kg}": info["grain_mass_lattice_kg"],
+           f"grain_kinetic_energy_{J}": 0.5 * mg * cfg.speed_m_per_s ** 2,
+           f"eroded_mass_{kg}": m_er, f"eroded_mass_cumulative_{kg}": float(mass[ever].sum()),
+           f"damaged_mass_{kg}": m_dmg, f"detached_mass_{kg}": m_det},
         ER_eroded=m_er / mg, ER_damaged=m_dmg / mg, ER_detached=m_det / mg,
         damaged_depth_m=float(dz.max()) if dz.size else 0.0,
         crater_depth_m=cr["depth_m"], crater_width_m=cr["width_m"], crater_area_m2=cr["area_m2"],

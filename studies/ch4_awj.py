@@ -4,8 +4,9 @@ Design matrix: A) abrasive 1 and 3 wt % at 30°; B) 1 wt % at 30, 45, 60, 90° (
 surface); each angle also water-only (0 wt %), which separates the water's share of the
 erosion; C) 1 wt % at 30° for four exposure times, from the time scaling below; G) one grain
 of the jet on the dry coating at each angle of B (the abrasive's share, see below), with a
-resolution series at 30° and 90°. Extra: a resolution series of the jet at 1 wt %, 30° (speed
-against accuracy).
+resolution series at 30° and 90°, and a pair per angle of ``grain_pair_angles_deg`` that puts the
+2D cylinder of series G beside a 3D sphere on the same target section (what the plane-strain
+reduction changes). Extra: a resolution series of the jet at 1 wt %, 30° (speed against accuracy).
 
 Models: the jet, :mod:`sph_scenes.awj` (2D plane strain, water MG + viscosity, alumina discs
 MG + elastic, ZrO2 JH-2, all faces but the top fixed); the grain, :mod:`sph_scenes.awj_grain`
@@ -86,6 +87,12 @@ class AWJStudyConfig(Config):
                                                 doc="series G angles (empty: no grain runs)", gt=0.0, le=90.0)
     grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 0.625e-6), unit="m",
                                                      doc="dx of the grain resolution series (30° and 90°)", gt=0.0)
+    # the 2D/3D pair: a 3D sphere at dx 5 µm on a 200 × 200 × 100 µm target costs about 7 min on 1 thread
+    grain_pair: GrainImpactConfig = param(GrainImpactConfig(dx_m=5e-6, target_width_m=200e-6, target_depth_m=100e-6,
+                                                            frames=0),
+                                          doc="scene of the 2D/3D grain pair (its dim and angle are set per run)")
+    grain_pair_angles_deg: tuple[float, ...] = param((90.0, 60.0), unit="deg", gt=0.0, le=90.0,
+                                                     doc="angles of the 2D/3D grain pair (empty: none)")
 
 
 def _n(wt, a):
@@ -94,6 +101,10 @@ def _n(wt, a):
 
 def _g(a, dx=None):
     return f"grain{a:g}deg" + (f"-dx{dx * 1e6:g}um" if dx is not None else "")
+
+
+def _pair(a, dim):
+    return f"pair{dim}d-grain{a:g}deg"
 
 
 def design(cfg: AWJStudyConfig) -> list[RunSpec]:
@@ -123,6 +134,10 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
         for dx in cfg.grain_resolution_dx_m:
             if not math.isclose(dx, g.dx_m):
                 add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
+    for a in cfg.grain_pair_angles_deg:
+        p = cfg.grain_pair
+        add(_pair(a, 3), replace(p, angle_deg=a, dim=3), cost=0.05 * p.target_width_m / p.dx_m)
+        add(_pair(a, 2), replace(p, angle_deg=a, dim=2), cost=0.05)
     return runs
 
 
@@ -159,7 +174,8 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
 
     from sph_scenes.awj import pit_profile
 
-    grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)]
+    pair_runs = [o for o in outcomes if o.spec.name.startswith("pair")]
+    grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig) and o not in pair_runs]
     outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)]
     by = {o.spec.name: o for o in outcomes}
     sc = cfg.scene
@@ -308,9 +324,43 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
                                       pit_depth_m=o.metrics["pit_depth_m"]) for o, e, x in zip(res, er, w)]
     if grain_runs:
         _grain_report(cfg, grain_runs, by, page, metrics, plt)
+    if pair_runs:
+        _grain_pair_report(cfg, pair_runs, page, metrics)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
-                            for o in outcomes + grain_runs}
+                            for o in outcomes + grain_runs + pair_runs}
+
+
+def _grain_pair_report(cfg: AWJStudyConfig, pair_runs, page, metrics) -> None:
+    """The 2D cylinder against the 3D sphere of the same diameter, speed and angle, on the same
+    target section, at the pair's dx: what the plane-strain reduction of series G changes."""
+    by = {o.spec.name: o.metrics for o in pair_runs}
+    p = cfg.grain_pair
+    rows, out = [], {}
+    for a in cfg.grain_pair_angles_deg:
+        m2, m3 = by.get(_pair(a, 2)), by.get(_pair(a, 3))
+        if m2 is None or m3 is None:
+            continue
+        ratio = {k: (m3[k] / m2[k] if m2[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
+        rows.append([a, m2["ER_eroded"], m3["ER_eroded"], ratio["ER_eroded"], m2["ER_damaged"], m3["ER_damaged"],
+                     ratio["ER_damaged"], m2["ER_detached"], m3["ER_detached"], m2["grain_energy_kept"],
+                     m3["grain_energy_kept"], m2["engine_wall_s"], m3["engine_wall_s"]])
+        out[f"{a:g}"] = dict(ER_eroded_2d=m2["ER_eroded"], ER_eroded_3d=m3["ER_eroded"], ratio_3d_over_2d=ratio,
+                             wall_s_2d=m2["engine_wall_s"], wall_s_3d=m3["engine_wall_s"])
+    if not rows:
+        return
+    page.heading("Series G in 2D and 3D: cylinder against sphere")
+    page.text(f"The same grain ({p.grain_diameter_m * 1e6:g} µm, {p.speed_m_per_s:g} m/s) as a cylinder (2D, per metre "
+              f"of depth) and as a sphere (3D) on the target section {p.target_width_m * 1e6:g} × "
+              f"{p.target_depth_m * 1e6:g} µm ({p.target_width_m * 1e6:g} µm square in 3D), dx {p.dx_m * 1e6:g} µm, "
+              f"{p.t_window_s * 1e9:g} ns after contact. Each ratio is per unit grain mass, so the 3D/2D ratio is the "
+              "factor by which series G's plane-strain erosion ratios stand in for a spherical grain. The coarse dx "
+              "under-resolves both (series G's resolution table); the ratio, not the values, is the result.")
+    page.table("2D cylinder against 3D sphere", ["angle (°)", "ER eroded 2D", "ER eroded 3D", "3D / 2D",
+                                                 "ER damaged 2D", "ER damaged 3D", "3D / 2D", "ER detached 2D",
+                                                 "ER detached 3D", "grain energy kept 2D", "grain energy kept 3D",
+                                                 "wall 2D (s)", "wall 3D (s)"], rows, csv_name="grain_2d_3d.csv")
+    metrics["grain_2d_vs_3d"] = out
 
 
 def water_flow_kg_per_s(cfg: AWJStudyConfig, wt_percent: float = 1.0) -> float:
@@ -370,11 +420,13 @@ def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> No
         metrics["grains_in_jet"] = held
     page.table("Grain impacts", ["run", "angle (°)", "dx (µm)", "particles", "eroded (kg/m)", "ER eroded (kg/kg)",
                                  "damaged D>0.99 (kg/m)", "ER damaged (kg/kg)", "ER detached (kg/kg)", "damage depth (µm)",
-                                 "crater depth (µm)", "rebound v_z (m/s)", "grain energy kept", "energy balance",
+                                 "pit depth (µm)", "pit width (µm)", "rebound v_z (m/s)", "grain energy kept",
+                                 "energy balance",
                                  "wall (s)"],
                [[o.spec.name, o.metrics["angle_deg"], o.metrics["dx_m"] * 1e6, o.metrics["n_particles"],
                  o.metrics["eroded_mass_kg_per_m"], o.metrics["ER_eroded"], o.metrics["damaged_mass_kg_per_m"],
-                 o.metrics["ER_damaged"], o.metrics["ER_detached"], o.metrics["damaged_depth_m"] * 1e6, o.metrics["crater_depth_m"] * 1e6,
+                 o.metrics["ER_damaged"], o.metrics["ER_detached"], o.metrics["damaged_depth_m"] * 1e6, o.metrics["pit_depth_m"] * 1e6,
+                 o.metrics["pit_width_m"] * 1e6,
                  o.metrics["rebound_vz_m_per_s"], o.metrics["grain_energy_kept"], o.metrics["energy_balance_rel"],
                  o.wall_time_s] for o in sorted(grains, key=lambda o: (o.metrics["angle_deg"], -o.metrics["dx_m"]))],
                csv_name="grain_runs.csv")
@@ -467,6 +519,8 @@ STUDY = Study(
     quick={"scene": {"dx_m": 10e-6, "target_width_m": 500e-6, "target_depth_m": 100e-6, "jet_length_m": 300e-6,
                      "abrasive_diameter_m": 40e-6, "frames": 3, "t_after_s": 0.2e-6},
            "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,), "grain": {"frames": 2, "dx_m": 2.5e-6, "t_window_s": 300e-9},
-           "grain_resolution_dx_m": (5e-6,)},
+           "grain_resolution_dx_m": (5e-6,),
+           "grain_pair": {"target_width_m": 100e-6, "target_depth_m": 50e-6, "t_window_s": 300e-9},
+           "grain_pair_angles_deg": (90.0,)},
     description=__doc__,
 )

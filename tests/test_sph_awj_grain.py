@@ -56,3 +56,4 @@ def test_eroded_mass_converges_and_orders_with_angle(impacts):
         # the grain rebounds, the damage stays clear of the fixed bottom (150 µm)
         assert m["rebound_vz_m_per_s"] > 0.0
         assert 0.0 < m["damaged_depth_m"] < 0.8 * 150e-6
+

@@ -21,10 +21,11 @@ from tbcrun import run_study
 def outcomes(tmp_path_factory):
     root = tmp_path_factory.mktemp("ch4")
     cfg = STUDY.config(quick=True, data={"concentrations_wt_percent": (1.0,), "angles_deg": (90.0,)})
-    # series A (30 deg) is part of every design; keep the test small: the two 90 deg jet runs and
-    # the 90 deg grain of series G only
-    specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90") or s.name == "grain90deg"]
-    assert {s.name for s in specs} == {"w1-a90", "w0-a90", "grain90deg"}
+    # series A (30 deg) is part of every design; keep the test small: the two 90 deg jet runs,
+    # the 90 deg grain of series G and the 2D/3D grain pair only
+    specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90") or s.name == "grain90deg"
+             or s.name.startswith("pair")]
+    assert {s.name for s in specs} == {"w1-a90", "w0-a90", "grain90deg", "pair3d-grain90deg", "pair2d-grain90deg"}
     study = dataclasses.replace(STUDY, design=lambda c: specs)
     out = run_study(study, cfg, results_root=root / "res", reports_root=root / "rep",
                     executor="processes", workers=2, stream=io.StringIO())
@@ -60,7 +61,7 @@ def test_jet_grain_stays_off_the_coating(outcomes):
 def test_energy_balance(outcomes):
     _, out = outcomes
     for name, o in out.items():
-        if name.startswith("grain"):
+        if name.startswith(("grain", "pair")):
             assert abs(o.metrics["energy_balance_rel"]) < 1e-3
             continue
         m = o.metrics
@@ -100,3 +101,37 @@ def test_zeng_kim_reference():
     cfg = STUDY.config(quick=True)
     r = [zeng_kim_ratio(cfg, a) for a in (30.0, 45.0, 60.0, 90.0)]
     assert all(b > a for a, b in zip(r, r[1:])) and r[0] > 0
+
+
+def test_sphere_on_a_square_target_is_symmetric_and_balances_energy(outcomes):
+    """The 3D grain (a sphere, ``dim = 3``) at normal incidence on a square target: the exact sphere
+    mass, the energy balance, and the symmetry of the problem (x ↔ −x, y ↔ −y, x ↔ y), which every
+    mass and damage field must keep. Measured on this small target: ER eroded 4.39 against 6.45 for
+    the 2D cylinder (dx 5 µm, 300 ns)."""
+    from sph_scenes.awj_grain import grain_mass_kg_per_m
+
+    root, out = outcomes
+    o = out["pair3d-grain90deg"]
+    cfg = o.spec.config
+    assert (cfg.dim, cfg.dx_m, cfg.target_width_m, cfg.t_window_s) == (3, 5e-6, 100e-6, 300e-9)
+    assert grain_mass_kg_per_m(cfg) == pytest.approx(3420.0 * 4.0 / 3.0 * math.pi * 12.5e-6 ** 3, rel=1e-12)
+    m = o.metrics
+    assert m["dim"] == 3 and "eroded_mass_kg" in m and "eroded_mass_kg_per_m" not in m
+    assert m["grain_mass_lattice_kg"] == pytest.approx(m["grain_mass_kg"], rel=0.15)   # 5 spacings across
+    assert abs(m["energy_balance_rel"]) < 1e-3
+    assert m["ER_eroded"] > 1.0 and m["rebound_vz_m_per_s"] > 0.0
+    f = np.load(o.folder.path / "fields.npz")
+    nt = int(f["n_target"])
+    x, er, dmg = f["final_x_m"][:nt], f["eroded"], f["final_damage"][:nt]
+    for field in (er.astype(float), dmg):
+        tot = field.sum()
+        assert tot > 0
+        for axis in (0, 1):
+            assert field[x[:, axis] > 0].sum() == pytest.approx(field[x[:, axis] < 0].sum(), rel=0.05)
+        assert field[x[:, 0] > x[:, 1]].sum() == pytest.approx(field[x[:, 0] < x[:, 1]].sum(), rel=0.05)
+    assert abs(m["rebound_vx_m_per_s"]) < 1e-3 * m["rebound_vz_m_per_s"]
+    # the page's 2D/3D table divides the two runs' ratios
+    m2 = out["pair2d-grain90deg"].metrics
+    assert m2["dim"] == 2 and m2["ER_eroded"] > 1.0
+    page = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())["grain_2d_vs_3d"]["90"]
+    assert page["ratio_3d_over_2d"]["ER_eroded"] == pytest.approx(m["ER_eroded"] / m2["ER_eroded"], rel=1e-12)
