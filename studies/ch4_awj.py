@@ -45,8 +45,17 @@ when run from scratch. Goal 3 h.
   with refinement (1.09 / 1.95 / 2.69 at 90°): a lower bound, not converged. The fully damaged
   mass (D > 0.99) is 7–17 kg/kg. The eroded particles lie within 78 µm of the surface (99th
   percentile; 101 µm at 90°, dx 0.625 µm), at most 1.1 % of them below 100 µm: the fixed
-  bottom (150 µm) barely touches ER. The 2D cylinder likely damages more per unit mass than a
-  sphere (its stress field decays more slowly); that reduction is not measured.
+  bottom (150 µm) barely touches ER.
+* 2D cylinder against 3D sphere (``grain_pair``: dx 5 µm, 200 × 100 µm section, 200 µm square
+  in 3D, 600 ns): per unit grain mass the sphere erodes 0.72 (90°) and 0.49 (60°) of what the
+  cylinder erodes (ER 5.54 against 7.67, 2.56 against 5.23; 0.69 and 0.47 per lattice-carried
+  mass), its fully damaged mass is 0.51 / 0.46 of the cylinder's and it lifts almost nothing
+  (ER detached 0.10 / 0 against 1.22 / 0.87); the damage reaches 17.5 µm deep against 88–93 µm
+  (the sphere's stress field decays faster). So series G's plane-strain ratios overstate a
+  spherical grain's by about 1.4–2×, measured at 5 particles across the grain (series G's
+  resolution table shows dx 5 µm under-resolves ER by about 25 % at 90°); the 3D runs took
+  410–470 s each on one thread (32,056 particles, sharing the 2 cores with three other jobs),
+  the 2D runs 3 s.
 * Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
   with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),
   the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
@@ -331,6 +340,12 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
                             for o in outcomes + grain_runs + pair_runs}
 
 
+def _lattice_share(m: dict) -> float:
+    """Grain mass carried by the lattice particles over the exact grain mass (2D or 3D metrics)."""
+    kg = "kg_per_m" if m.get("dim", 2) == 2 else "kg"
+    return m[f"grain_mass_lattice_{kg}"] / m[f"grain_mass_{kg}"]
+
+
 def _grain_pair_report(cfg: AWJStudyConfig, pair_runs, page, metrics) -> None:
     """The 2D cylinder against the 3D sphere of the same diameter, speed and angle, on the same
     target section, at the pair's dx: what the plane-strain reduction of series G changes."""
@@ -342,10 +357,15 @@ def _grain_pair_report(cfg: AWJStudyConfig, pair_runs, page, metrics) -> None:
         if m2 is None or m3 is None:
             continue
         ratio = {k: (m3[k] / m2[k] if m2[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
-        rows.append([a, m2["ER_eroded"], m3["ER_eroded"], ratio["ER_eroded"], m2["ER_damaged"], m3["ER_damaged"],
-                     ratio["ER_damaged"], m2["ER_detached"], m3["ER_detached"], m2["grain_energy_kept"],
-                     m3["grain_energy_kept"], m2["engine_wall_s"], m3["engine_wall_s"]])
+        lat2, lat3 = _lattice_share(m2), _lattice_share(m3)
+        # per unit of the grain mass the lattice carries (the energy delivered): the ratio at equal input
+        ratio["ER_eroded_per_lattice_mass"] = ratio["ER_eroded"] * lat2 / lat3
+        rows.append([a, m2["ER_eroded"], m3["ER_eroded"], ratio["ER_eroded"], lat2, lat3,
+                     ratio["ER_eroded_per_lattice_mass"], m2["ER_damaged"], m3["ER_damaged"], ratio["ER_damaged"],
+                     m2["ER_detached"], m3["ER_detached"], m2["grain_energy_kept"], m3["grain_energy_kept"],
+                     m2["engine_wall_s"], m3["engine_wall_s"]])
         out[f"{a:g}"] = dict(ER_eroded_2d=m2["ER_eroded"], ER_eroded_3d=m3["ER_eroded"], ratio_3d_over_2d=ratio,
+                             lattice_mass_share_2d=lat2, lattice_mass_share_3d=lat3,
                              wall_s_2d=m2["engine_wall_s"], wall_s_3d=m3["engine_wall_s"])
     if not rows:
         return
@@ -356,8 +376,10 @@ def _grain_pair_report(cfg: AWJStudyConfig, pair_runs, page, metrics) -> None:
               f"{p.t_window_s * 1e9:g} ns after contact. Each ratio is per unit grain mass, so the 3D/2D ratio is the "
               "factor by which series G's plane-strain erosion ratios stand in for a spherical grain. The coarse dx "
               "under-resolves both (series G's resolution table); the ratio, not the values, is the result.")
-    page.table("2D cylinder against 3D sphere", ["angle (°)", "ER eroded 2D", "ER eroded 3D", "3D / 2D",
-                                                 "ER damaged 2D", "ER damaged 3D", "3D / 2D", "ER detached 2D",
+    page.table("2D cylinder against 3D sphere (ER per exact grain mass; the lattice share is the grain mass "
+               "the particles carry over the exact one)",
+               ["angle (°)", "ER eroded 2D", "ER eroded 3D", "3D / 2D", "lattice share 2D", "lattice share 3D",
+                "3D / 2D per lattice mass", "ER damaged 2D", "ER damaged 3D", "3D / 2D", "ER detached 2D",
                                                  "ER detached 3D", "grain energy kept 2D", "grain energy kept 3D",
                                                  "wall 2D (s)", "wall 3D (s)"], rows, csv_name="grain_2d_3d.csv")
     metrics["grain_2d_vs_3d"] = out
