@@ -12,7 +12,7 @@ it neglected (an upper bound of the grain's effect: a real film slows it a littl
 
 Model: 2D plane strain (the grain is a cylinder of the grain diameter per metre of depth) or,
 with ``dim = 3``, a sphere on a square target (width × width × depth; the 2D/3D check: per unit
-grain mass the sphere erodes 0.49–0.72 of what the cylinder erodes, see ``studies/ch4_awj.py``), SPEC
+grain mass the sphere erodes 0.54–0.75 of what the cylinder erodes, see ``studies/ch4_awj.py``), SPEC
 alumina grain (Mie–Grüneisen + elastic, body 1), SPEC ZrO2 target (JH-2 polynomial EOS + JH-2
 strength, body 0), width × depth, bottom and sides fixed (two particle rows), top free. Only
 compressive pressure and artificial viscosity act across the grain–coating interface

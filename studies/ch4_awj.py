@@ -46,16 +46,21 @@ when run from scratch. Goal 3 h.
   mass (D > 0.99) is 7–17 kg/kg. The eroded particles lie within 78 µm of the surface (99th
   percentile; 101 µm at 90°, dx 0.625 µm), at most 1.1 % of them below 100 µm: the fixed
   bottom (150 µm) barely touches ER.
-* 2D cylinder against 3D sphere (``grain_pair``: dx 5 µm, 200 × 100 µm section, 200 µm square
-  in 3D, 600 ns): per unit grain mass the sphere erodes 0.72 (90°) and 0.49 (60°) of what the
-  cylinder erodes (ER 5.54 against 7.67, 2.56 against 5.23; 0.69 and 0.47 per lattice-carried
-  mass), its fully damaged mass is 0.51 / 0.46 of the cylinder's and it lifts almost nothing
-  (ER detached 0.10 / 0 against 1.22 / 0.87); the damage reaches 17.5 µm deep against 88–93 µm
-  (the sphere's stress field decays faster). So series G's plane-strain ratios overstate a
-  spherical grain's by about 1.4–2×, measured at 5 particles across the grain (series G's
-  resolution table shows dx 5 µm under-resolves ER by about 25 % at 90°); the 3D runs took
-  410–470 s each on one thread (32,056 particles, sharing the 2 cores with three other jobs),
-  the 2D runs 3 s.
+* 2D cylinder against 3D sphere (``grain_pair``: dx 5 µm on series G's target, 300 × 150 µm,
+  300 µm square in 3D, 600 ns): per unit grain mass the sphere erodes 0.75 (90°) and 0.54 (60°)
+  of what the cylinder erodes (ER 4.81 against 6.45, 1.88 against 3.48; 0.71 and 0.51 per
+  lattice-carried mass), its fully damaged mass is 0.46 / 0.44 of the cylinder's and it lifts
+  little (ER detached 0.10 / 0 against 0.70 / 0.35); its damage reaches 17.5 µm deep against
+  63–68 µm (the sphere's stress field decays faster). So series G's plane-strain ratios overstate
+  a spherical grain's by about 1.3–2×. Measured at 5 particles across the grain (dx 5 µm
+  under-resolves ER by about 25 % at 90°, series G's resolution table); the 3D runs took 1322–
+  1327 s each on one thread (108,056 particles, sharing the 2 cores with three other jobs).
+* Target size (the same pair on 200 × 100 µm, 200 µm square in 3D, kept in results/ch4 as
+  an earlier default): ER 7.67 / 5.23 (2D) and 5.54 / 2.56 (3D) at 90 / 60°, so the 3D/2D ratio
+  holds (0.72 / 0.49) while ER itself drops 13–33 % from the smaller to series G's target at
+  dx 5 µm: waves reflected from the fixed faces dilate material that the density-drop rule
+  counts. Series G's ER on its target is not shown to be free of this; a larger target is the
+  check left to do.
 * Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
   with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),
   the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
@@ -96,9 +101,9 @@ class AWJStudyConfig(Config):
                                                 doc="series G angles (empty: no grain runs)", gt=0.0, le=90.0)
     grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 0.625e-6), unit="m",
                                                      doc="dx of the grain resolution series (30° and 90°)", gt=0.0)
-    # the 2D/3D pair: a 3D sphere at dx 5 µm on a 200 × 200 × 100 µm target costs about 7 min on 1 thread
-    grain_pair: GrainImpactConfig = param(GrainImpactConfig(dx_m=5e-6, target_width_m=200e-6, target_depth_m=100e-6,
-                                                            frames=0),
+    # the 2D/3D pair on series G's target: the 2D runs are series G's at dx 5 µm (reused), the 3D
+    # sphere on a 300 × 300 × 150 µm target (108,000 particles) costs about 15 min on 1 thread
+    grain_pair: GrainImpactConfig = param(GrainImpactConfig(dx_m=5e-6, frames=0),
                                           doc="scene of the 2D/3D grain pair (its dim and angle are set per run)")
     grain_pair_angles_deg: tuple[float, ...] = param((90.0, 60.0), unit="deg", gt=0.0, le=90.0,
                                                      doc="angles of the 2D/3D grain pair (empty: none)")
