@@ -107,6 +107,13 @@ class AWJStudyConfig(Config):
                                           doc="scene of the 2D/3D grain pair (its dim and angle are set per run)")
     grain_pair_angles_deg: tuple[float, ...] = param((90.0, 60.0), unit="deg", gt=0.0, le=90.0,
                                                      doc="angles of the 2D/3D grain pair (empty: none)")
+    # series G's 300 x 150 µm target against the SPEC §5 one (2000 µm wide, 500 µm deep): 160,000
+    # particles at dx 2.5 µm, about 16 min a run on 1 thread
+    grain_target_check_angles_deg: tuple[float, ...] = param((90.0, 30.0), unit="deg", gt=0.0, le=90.0,
+                                                             doc="angles of the target-size check (empty: none)")
+    grain_target_check_dx_m: float = param(2.5e-6, unit="m", doc="dx of the target-size check", gt=0.0)
+    spec_target_m: tuple[float, float] = param((2000e-6, 500e-6), unit="m", doc="SPEC §5 target width and depth",
+                                               gt=0.0)
 
 
 def _n(wt, a):
@@ -148,6 +155,12 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
         for dx in cfg.grain_resolution_dx_m:
             if not math.isclose(dx, g.dx_m):
                 add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
+    for a in cfg.grain_target_check_angles_deg:
+        dx = cfg.grain_target_check_dx_m
+        w, d = cfg.spec_target_m
+        add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
+        add(_g(a, dx) + "-spec-target", replace(g, angle_deg=a, dx_m=dx, frames=0, target_width_m=w, target_depth_m=d),
+            cost=0.05 * resolution_cost(g.dx_m, dx) * w * d / (g.target_width_m * g.target_depth_m))
     for a in cfg.grain_pair_angles_deg:
         p = cfg.grain_pair
         add(_pair(a, 3), replace(p, angle_deg=a, dim=3), cost=0.05 * p.target_width_m / p.dx_m)
@@ -189,7 +202,9 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     from sph_scenes.awj import pit_profile
 
     pair_runs = [o for o in outcomes if o.spec.name.startswith("pair")]
-    grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig) and o not in pair_runs]
+    target_runs = [o for o in outcomes if o.spec.name.endswith("-spec-target")]
+    grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)
+                  and o not in pair_runs and o not in target_runs]
     outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)]
     by = {o.spec.name: o for o in outcomes}
     sc = cfg.scene
@@ -340,9 +355,46 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         _grain_report(cfg, grain_runs, by, page, metrics, plt)
     if pair_runs:
         _grain_pair_report(cfg, pair_runs, page, metrics)
+    if target_runs:
+        _grain_target_report(cfg, target_runs, {o.spec.name: o for o in grain_runs}, page, metrics)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
-                            for o in outcomes + grain_runs + pair_runs}
+                            for o in outcomes + grain_runs + pair_runs + target_runs}
+
+
+def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metrics) -> None:
+    """Series G's target (all faces but the top fixed, 300 × 150 µm) against the SPEC §5 target
+    (2000 × 500 µm), the same grain and dx: what the reduced target changes."""
+    rows, out = [], {}
+    for o in target_runs:
+        m = o.metrics
+        ref = grain_by.get(o.spec.name[: -len("-spec-target")])
+        if ref is None:
+            continue
+        r = ref.metrics
+        ratio = {k: (m[k] / r[k] if r[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
+        rows.append([m["angle_deg"], m["dx_m"] * 1e6, r["ER_eroded"], m["ER_eroded"], ratio["ER_eroded"],
+                     r["ER_damaged"], m["ER_damaged"], ratio["ER_damaged"], r["ER_detached"], m["ER_detached"],
+                     r["engine_wall_s"], m["engine_wall_s"]])
+        out[f"{m['angle_deg']:g}"] = dict(dx_m=m["dx_m"], series_g=dict(ER_eroded=r["ER_eroded"], ER_damaged=r["ER_damaged"],
+                                                                       ER_detached=r["ER_detached"]),
+                                          spec_target=dict(ER_eroded=m["ER_eroded"], ER_damaged=m["ER_damaged"],
+                                                           ER_detached=m["ER_detached"]), ratio_spec_over_series_g=ratio)
+    if not rows:
+        return
+    g = cfg.grain
+    page.heading("Series G's target against the SPEC target")
+    page.text(f"The same grain on series G's target ({g.target_width_m * 1e6:g} × {g.target_depth_m * 1e6:g} µm) and on "
+              f"the SPEC §5 one ({cfg.spec_target_m[0] * 1e6:g} × {cfg.spec_target_m[1] * 1e6:g} µm), all faces but the "
+              "top fixed in both. Waves reflected from the nearer fixed faces of the small target dilate material that "
+              "the density-drop rule counts as eroded; the fully damaged mass barely changes. A ratio below 1 is the "
+              "factor by which series G's eroded ratios (and the rates and C fitted to them) overstate the SPEC target's.")
+    page.table("Target size (ER in kg per kg of grain)", ["angle (°)", "dx (µm)", "ER eroded, series G target",
+                                                          "ER eroded, SPEC target", "SPEC / G", "ER damaged, G",
+                                                          "ER damaged, SPEC", "SPEC / G", "ER detached, G",
+                                                          "ER detached, SPEC", "wall G (s)", "wall SPEC (s)"],
+               rows, csv_name="grain_target_size.csv")
+    metrics["grain_target_check"] = out
 
 
 def _lattice_share(m: dict) -> float:
@@ -548,6 +600,6 @@ STUDY = Study(
            "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,), "grain": {"frames": 2, "dx_m": 2.5e-6, "t_window_s": 300e-9},
            "grain_resolution_dx_m": (5e-6,),
            "grain_pair": {"target_width_m": 100e-6, "target_depth_m": 50e-6, "t_window_s": 300e-9},
-           "grain_pair_angles_deg": (90.0,)},
+           "grain_pair_angles_deg": (90.0,), "grain_target_check_angles_deg": ()},
     description=__doc__,
 )
