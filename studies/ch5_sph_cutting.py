@@ -26,6 +26,20 @@ material has no strength at zero pressure, so the unscaled stable force is near 
 force is the peaks of intermittent contact. The quick fidelity (s = 100) is inertia dominated:
 it exercises the pipeline and gives trends, not the cutting force. The full fidelity is
 unscaled (s = 1) with a check at s = 10.
+
+Plane strain against 3D (``ref3d_scene``, measured 2026-12-17: 20 µm, 5 m/s, sharp, 26.6°, s = 1,
+dx 2.5 µm, 12 columns, 80 µm tall, 60 µm of travel; the 3D slab is 2 columns across, periodic,
+12,288 particles, with the gap material between the cylinders that the section through their
+axes omits): the slab lowers the stable F_x from 513 to 403 N/m (−21 %), the peak F_x from 1667 to
+960 N/m (−42 %), the stable F_z by 18 %, the tool work per width by 21 % and the maximum temperature
+rise by 21 % (79 → 66 °C); its force fluctuates less (std 46 against 143 N/m) and its chip holds
+together (largest fragment 92 % of the chip against 15 %, 86 against 36 fragments in all, the 3D
+count over 8 times the particles). So the plane-strain section overstates the cutting force by
+about a quarter (stable) to three quarters (peak). The 2D block reproduces the full block's stable
+force (513 against 515 N/m for h20-v5-r0-rake26.6). Wall: 210 s (2D) against 6831 s (3D, one
+thread, sharing the 2 cores with 3–4 other jobs), 32×. The quick pair (dx 5 µm, s = 100) has no
+gap material (2 × 2 particles per column), so its slab stays uniform across: −3 % stable, +2 %
+peak, the 3D discretisation alone.
 """
 from __future__ import annotations
 
