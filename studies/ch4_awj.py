@@ -59,8 +59,16 @@ when run from scratch. Goal 3 h.
   an earlier default): ER 7.67 / 5.23 (2D) and 5.54 / 2.56 (3D) at 90 / 60°, so the 3D/2D ratio
   holds (0.72 / 0.49) while ER itself drops 13–33 % from the smaller to series G's target at
   dx 5 µm: waves reflected from the fixed faces dilate material that the density-drop rule
-  counts. Series G's ER on its target is not shown to be free of this; a larger target is the
-  check left to do.
+  counts.
+* Series G's target against the SPEC §5 target (``grain_target_check_angles_deg``, dx 2.5 µm,
+  2000 × 500 µm, 160,080 particles, 22 min a run while sharing the cores): ER 7.91 against 12.76
+  at 90° (0.62×), 1.39 against 4.92 at 30° (0.28×); the fully damaged mass 18.9 against 19.3
+  (0.98×) and 6.5 against 10.5 (0.62×). At dx 2.5 µm and 90°, ER is 12.8 / 11.5 / 10.2 on
+  300 × 150 / 450 × 225 / 600 × 300 µm, 13.8 / 13.4 on 600 / 900 × 150 µm and 10.5 on 300 × 300 µm:
+  the depth of the fixed bottom sets it. So series G's ER, R_abr and fitted C are upper bounds,
+  by 1.6× at 90° and 3.5× at 30°, and its angle dependence is too flat (90°/30° 5.7 on the SPEC
+  target against 2.6). Rerunning series G on the SPEC target (640,000 particles at dx 1.25 µm,
+  about 2 h a run) is left to do.
 * Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
   with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),
   the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
