@@ -118,9 +118,10 @@ def periodic_slab_box(cfg: CuttingConfig) -> dict:
     section. The x and z extents only size the cell grid (open axes; particles beyond them
     still find their neighbours). The neighbour cut-off must not exceed half the period."""
     import sph_ext._core as core
+    from sph_ext.kernels import SUPPORT
 
     period = cfg.n_columns_y * cfg.column_diameter_m
-    cutoff = 2.0 * H_OVER_DX * cfg.dx_m * (1.0 + core.SolverParams().neighbor_skin)   # Wendland C2: support 2h
+    cutoff = SUPPORT * H_OVER_DX * cfg.dx_m * (1.0 + core.SolverParams().neighbor_skin)
     if cutoff > 0.5 * period:
         need = math.ceil(2.0 * cutoff / cfg.column_diameter_m)
         raise ValueError(f"CuttingConfig: the periodic 3D slab of n_columns_y = {cfg.n_columns_y} columns "

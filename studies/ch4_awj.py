@@ -380,7 +380,7 @@ def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metri
         if ref is None:
             continue
         r = ref.metrics
-        ratio = {k: (m[k] / r[k] if r[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
+        ratio = _er_ratios(m, r)
         rows.append([m["angle_deg"], m["dx_m"] * 1e6, r["ER_eroded"], m["ER_eroded"], ratio["ER_eroded"],
                      r["ER_damaged"], m["ER_damaged"], ratio["ER_damaged"], r["ER_detached"], m["ER_detached"],
                      r["engine_wall_s"], m["engine_wall_s"]])
@@ -405,6 +405,12 @@ def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metri
     metrics["grain_target_check"] = out
 
 
+def _er_ratios(num: dict, den: dict) -> dict:
+    """Eroded, fully damaged and detached ratios of one grain run over another's (NaN where the
+    other's is 0)."""
+    return {k: (num[k] / den[k] if den[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
+
+
 def _lattice_share(m: dict) -> float:
     """Grain mass carried by the lattice particles over the exact grain mass (2D or 3D metrics)."""
     kg = "kg_per_m" if m.get("dim", 2) == 2 else "kg"
@@ -421,7 +427,7 @@ def _grain_pair_report(cfg: AWJStudyConfig, pair_runs, page, metrics) -> None:
         m2, m3 = by.get(_pair(a, 2)), by.get(_pair(a, 3))
         if m2 is None or m3 is None:
             continue
-        ratio = {k: (m3[k] / m2[k] if m2[k] > 0 else float("nan")) for k in ("ER_eroded", "ER_damaged", "ER_detached")}
+        ratio = _er_ratios(m3, m2)
         lat2, lat3 = _lattice_share(m2), _lattice_share(m3)
         # per unit of the grain mass the lattice carries (the energy delivered): the ratio at equal input
         ratio["ER_eroded_per_lattice_mass"] = ratio["ER_eroded"] * lat2 / lat3

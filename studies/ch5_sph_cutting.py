@@ -120,6 +120,7 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from geometry.sph_columns import sph_columnar_layer
     from sph_scenes.cutting_heat import T0_K, intact_strength_at_zero_pressure
     from tbc_analysis.analytic.cutting import williams_cutting_force_per_width
 
@@ -228,6 +229,10 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
             m2, m3 = pair[2], pair[3]
             rel = {k: m3[k] / m2[k] - 1.0 for k in ("fx_stable_N_per_m", "fx_max_N_per_m", "fz_stable_N_per_m")}
             rel["T_rise"] = (m3["T_max_K"] - T0_K) / (m2["T_max_K"] - T0_K) - 1.0
+            sc3 = cfg.ref3d_scene
+            one = sph_columnar_layer(dx_m=m3["dx_m"], dim=3, nx=1, ny=1, column_diameter_m=sc3.column_diameter_m,
+                                     height_m=m3["dx_m"])   # one column, one layer: the slab's cross-section
+            gap = 1.0 - one.column_fraction()
             page.text(f"Plane strain against 3D (`ref3d-*`, {cfg.ref3d_scene.n_columns_x} columns, "
                       f"{cfg.ref3d_scene.height_m * 1e6:g} µm tall, dx {m2['dx_m'] * 1e6:g} µm, s = {m2['mass_scale']:g}; "
                       f"3D slab {cfg.ref3d_scene.n_columns_y} columns across, periodic): the 3D slab changes the "
@@ -235,12 +240,10 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                       f"{100 * rel['fx_max_N_per_m']:+.1f} %, the stable F_z by {100 * rel['fz_stable_N_per_m']:+.1f} % "
                       f"and the maximum temperature rise by {100 * rel['T_rise']:+.1f} %, for "
                       f"{m3['engine_wall_s'] / max(m2['engine_wall_s'], 1e-9):.0f}× the wall time. "
-                      + ("At dx 5 µm each column is 2 × 2 particles with no gap material, so the slab stays uniform "
-                         "across and the pair measures the 3D discretisation only; at dx 2.5 µm the cylinders leave "
-                         "gap material between them, the 3D structure that the section through the column axes "
-                         "omits." if m2["dx_m"] > 4e-6 else
-                         "At this dx the cylinders leave gap material between them (21 % of the cross-section), "
-                         "the 3D structure that the section through the column axes omits."))
+                      + (f"At this dx the cylinders leave gap material between them ({gap:.0%} of the slab's "
+                         "particles), the 3D structure that the section through the column axes omits." if gap > 0 else
+                         "At this dx no particle falls between the cylinders, so the slab stays uniform across and "
+                         "the pair measures the 3D discretisation only (a finer dx resolves the gap material)."))
             metrics["plane_strain_vs_3d"] = dict(dx_m=m2["dx_m"], mass_scale=m2["mass_scale"],
                                                  relative_change=rel, wall_s_2d=m2["engine_wall_s"],
                                                  wall_s_3d=m3["engine_wall_s"])

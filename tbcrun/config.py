@@ -241,33 +241,27 @@ def from_mapping(cls: type[Config], data: Mapping[str, Any], *, where: str | Non
 
 def to_dict(cfg: Config) -> dict[str, Any]:
     """Plain JSON-able dict of a configuration (tuples become lists)."""
-    def conv(v: Any) -> Any:
-        if dataclasses.is_dataclass(v):
-            return {f.name: conv(getattr(v, f.name)) for f in fields(v)}
-        if isinstance(v, tuple):
-            return [conv(x) for x in v]
-        return v
-
-    return conv(cfg)
+    return _plain(cfg, omit_late_defaults=False)
 
 
 def to_record(cfg: Config) -> dict[str, Any]:
     """:func:`to_dict` without the fields declared ``record_default=False`` that hold their
     default (at every level of nesting): what identifies a run (:class:`tbcrun.runs.RunSpec`)."""
-    def conv(v: Any) -> Any:
-        if dataclasses.is_dataclass(v):
-            out = {}
-            for f in fields(v):
-                value = getattr(v, f.name)
-                if not f.metadata.get("record_default", True) and value == _default_of(f):
-                    continue
-                out[f.name] = conv(value)
-            return out
-        if isinstance(v, tuple):
-            return [conv(x) for x in v]
-        return v
+    return _plain(cfg, omit_late_defaults=True)
 
-    return conv(cfg)
+
+def _plain(v: Any, omit_late_defaults: bool) -> Any:
+    if dataclasses.is_dataclass(v):
+        out = {}
+        for f in fields(v):
+            value = getattr(v, f.name)
+            if omit_late_defaults and not f.metadata.get("record_default", True) and value == _default_of(f):
+                continue
+            out[f.name] = _plain(value, omit_late_defaults)
+        return out
+    if isinstance(v, tuple):
+        return [_plain(x, omit_late_defaults) for x in v]
+    return v
 
 
 def _default_of(f: dataclasses.Field) -> Any:
