@@ -51,6 +51,7 @@ class _Block:
     fixed: np.ndarray
     T: float
     e: float
+    damping: np.ndarray
 
 
 class Simulation:
@@ -84,17 +85,25 @@ class Simulation:
         return len(self._materials) - 1
 
     def add_block(self, x, material: int, dx: float, rho: float | None = None, velocity=None, h_over_dx: float = 1.3,
-                  body: int = 0, fixed=None, T: float = 293.15, e: float = 0.0, volume: float | None = None) -> slice:
-        """Add particles at positions x (n, dim) with spacing dx; mass = rho dx^dim (or rho volume)."""
+                  body: int = 0, fixed=None, T: float = 293.15, e: float = 0.0, volume: float | None = None,
+                  damping=None) -> slice:
+        """Add particles at positions x (n, dim) with spacing dx; mass = rho dx^dim (or rho volume).
+
+        ``damping``: absorbing-layer rate zeta [1/s] per particle (scalar or (n,)), the force
+        -m zeta v on free particles, its work booked as ``damping_work`` (see
+        ``sph_ext.absorbing``); 0 everywhere by default."""
         x = np.asarray(x, float).reshape(-1, self.dim)
         n = len(x)
         mat = self._materials[material]
         rho = mat.eos.rho0 if rho is None else float(rho)
         v = np.zeros((n, self.dim)) if velocity is None else np.broadcast_to(np.asarray(velocity, float), (n, self.dim)).copy()
         fx = np.zeros(n, np.int8) if fixed is None else np.broadcast_to(np.asarray(fixed, np.int8), (n,)).copy()
+        zeta = np.zeros(n) if damping is None else np.broadcast_to(np.asarray(damping, float), (n,)).copy()
+        if not np.all(np.isfinite(zeta)) or np.any(zeta < 0):
+            raise ValueError("add_block: damping rates must be finite and >= 0 [1/s]")
         vol = dx**self.dim if volume is None else volume
         start = sum(len(b.x) for b in self._blocks)
-        self._blocks.append(_Block(x, material, rho, vol, h_over_dx * dx, v, body, fx, T, e))
+        self._blocks.append(_Block(x, material, rho, vol, h_over_dx * dx, v, body, fx, T, e, zeta))
         return slice(start, start + n)
 
     def set_rotation(self, k: int, omega) -> None:
@@ -179,6 +188,7 @@ class Simulation:
             s.fixed[k] = b.fixed
             s.T[k] = b.T
             s.e[k] = b.e
+            s.damp[k] = b.damping
             i += len(b.x)
         s.initialize()
         self.solver = s
@@ -218,7 +228,8 @@ class Simulation:
             d["kind"] = b.kind.name
             rig.append(d)
         blocks = [{"n": len(b.x), "material": b.material, "rho": b.rho, "h": b.h, "body": b.body,
-                   "fixed": int(np.count_nonzero(b.fixed))} for b in self._blocks]
+                   "fixed": int(np.count_nonzero(b.fixed)), "damped": int(np.count_nonzero(b.damping)),
+                   "damping_max_per_s": float(b.damping.max(initial=0.0))} for b in self._blocks]
         return {"dim": self.dim, "params": self._fields(self.params), "materials": mats, "rigid_bodies": rig,
                 "blocks": blocks}
 

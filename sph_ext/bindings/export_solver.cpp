@@ -148,22 +148,22 @@ template <int D> void export_dim(py::module_& m) {
         .def("energies", [](const S& s) {
             const auto e = s.energies();
             const py::ssize_t nb = static_cast<py::ssize_t>(e.size());
-            const char* names[8] = {"kinetic", "internal", "contact_work", "gravity_work", "constraint_work",
-                                    "dissipation", "plastic_work", "friction_heat"};
+            const char* names[9] = {"kinetic", "internal", "contact_work", "gravity_work", "constraint_work",
+                                    "dissipation", "plastic_work", "friction_heat", "damping_work"};
             py::dict d;
-            for (int k = 0; k < 8; ++k) {
+            for (int k = 0; k < 9; ++k) {
                 darr a(nb);
                 for (py::ssize_t b = 0; b < nb; ++b) {
                     const BodyEnergy& be = e[b];
-                    const double vals[8] = {be.kinetic, be.internal, be.contact_work, be.gravity_work, be.constraint_work,
-                                            be.dissipation, be.plastic_work, be.friction_heat};
+                    const double vals[9] = {be.kinetic, be.internal, be.contact_work, be.gravity_work, be.constraint_work,
+                                            be.dissipation, be.plastic_work, be.friction_heat, be.damping_work};
                     a.mutable_data()[b] = vals[k];
                 }
                 d[names[k]] = a;
             }
             return d;
         }, "Per-body energies [J]: kinetic, internal, time integrals of contact/gravity/constraint work, "
-           "artificial-viscosity dissipation, plastic work.")
+           "artificial-viscosity dissipation, plastic work, friction heat, work of the absorbing layer (<= 0).")
         .def("neighbor_csr", [](const S& s) {
             std::vector<std::int64_t> o; std::vector<std::int32_t> j;
             s.full_neighbor_csr(o, j);
@@ -194,6 +194,7 @@ template <int D> void export_dim(py::module_& m) {
         .def_property_readonly("eps_p", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.eps_p, {static_cast<py::ssize_t>(s.s.n)}, self); })
         .def_property_readonly("damage", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.damage, {static_cast<py::ssize_t>(s.s.n)}, self); })
         .def_property_readonly("T", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.T, {static_cast<py::ssize_t>(s.s.n)}, self); })
+        .def_property_readonly("damp", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.damp, {static_cast<py::ssize_t>(s.s.n)}, self); })
         .def_property_readonly("mat", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.mat, {static_cast<py::ssize_t>(s.s.n)}, self); })
         .def_property_readonly("body", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.body, {static_cast<py::ssize_t>(s.s.n)}, self); })
         .def_property_readonly("fixed", [](py::object self) { auto& s = self.cast<S&>(); return view(s.s.fixed, {static_cast<py::ssize_t>(s.s.n)}, self); })

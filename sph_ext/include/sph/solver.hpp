@@ -78,7 +78,8 @@ struct SolverParams {
 struct BodyEnergy {
     double kinetic = 0, internal = 0, contact_work = 0, gravity_work = 0, constraint_work = 0;
     double dissipation = 0, plastic_work = 0, friction_heat = 0;
-    double balance() const { return kinetic + internal - contact_work - gravity_work - constraint_work; }
+    double damping_work = 0;   // work of the absorbing-layer forces -m zeta v (<= 0)
+    double balance() const { return kinetic + internal - contact_work - gravity_work - constraint_work - damping_work; }
 };
 
 template <int D> class Solver {
@@ -110,7 +111,7 @@ template <int D> class Solver {
         std::size_t b = 0;
         auto add = [&](const auto& v) { b += v.capacity() * sizeof(v[0]); };
         add(s.x); add(s.v); add(s.rho); add(s.mass); add(s.h); add(s.e); add(s.p); add(s.cs); add(s.S); add(s.eps_dot);
-        add(s.eps_p); add(s.damage); add(s.T); add(s.mat); add(s.body); add(s.fixed); add(s.T_fixed);
+        add(s.eps_p); add(s.damage); add(s.damp); add(s.T); add(s.mat); add(s.body); add(s.fixed); add(s.T_fixed);
         add(a_); add(drho_); add(de_); add(dS_); add(dT_); add(xsph_); add(R_); add(Aover_); add(muv_); add(eav_); add(hfac_);
         add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pw_); add(pdw_); add(bufc_); add(bufx_);
         add(xref_); add(href_); add(vol_);
@@ -150,7 +151,7 @@ template <int D> class Solver {
         for (std::size_t i = 0; i < n; ++i) hfac_[i] = s.h[i] / std::pow(s.mass[i] / s.rho[i], 1.0 / D);
         acc_.assign(nbody_, BodyEnergy{});
         force_rebuild_ = true;
-        pw_new_.assign(nbody_ * 4, 0.0);
+        pw_new_.assign(nbody_ * kPW, 0.0);
         for (auto& b : rigid) { b.work = 0.0; b.friction_heat = 0.0; }
         compute_rates();
         pw_old_ = pw_new_;
@@ -165,14 +166,14 @@ template <int D> class Solver {
     // Stable time step and the criterion that sets it.
     double stable_dt(std::string* limiter = nullptr) const {
         const std::size_t n = s.n;
-        double best[5] = {1e300, 1e300, 1e300, 1e300, 1e300};
+        double best[6] = {1e300, 1e300, 1e300, 1e300, 1e300, 1e300};
         const auto& P = params;
         double kappa = 1.0;
         for (const auto& b : rigid) kappa = std::max(kappa, b.stiffness);
         const double ck = 1.0 / std::sqrt(kappa);
         #pragma omp parallel if (s.n > kParallelMin)
         {
-            double loc[5] = {1e300, 1e300, 1e300, 1e300, 1e300};
+            double loc[6] = {1e300, 1e300, 1e300, 1e300, 1e300, 1e300};
             #pragma omp for nowait
             for (long long i = 0; i < static_cast<long long>(n); ++i) {
                 const Material& mt = materials[s.mat[i]];
@@ -186,18 +187,21 @@ template <int D> class Solver {
                     if (amag > 0) loc[1] = std::min(loc[1], P.force_factor * std::sqrt(h / amag));
                     if (mt.strength.kind == StrengthKind::Newtonian && mt.strength.mu > 0)
                         loc[2] = std::min(loc[2], P.visc_factor * s.rho[i] * h * h / mt.strength.mu);
+                    // a -= zeta v in this kick-drift-kick has amplification roots of l^2 - (1 - 3k) l - k with
+                    // k = zeta dt / 2: stable for zeta dt < 1 (a root reaches -1 there); zeta dt <= 0.5 keeps them <= 0.64
+                    if (s.damp[i] > 0.0 && !s.fixed[i]) loc[4] = std::min(loc[4], 0.5 / s.damp[i]);
                 }
                 if (P.heat && mt.thermal.k > 0 && mt.thermal.cp > 0)
                     loc[3] = std::min(loc[3], P.heat_factor * s.rho[i] * mt.thermal.cp * h * h / mt.thermal.k);
             }
             #pragma omp critical
-            for (int k = 0; k < 5; ++k) best[k] = std::min(best[k], loc[k]);
+            for (int k = 0; k < 6; ++k) best[k] = std::min(best[k], loc[k]);
         }
-        best[4] = P.dt_max;
-        static const char* names[5] = {"CFL (sound speed + velocity + viscosity)", "force (sqrt(h/|a|))",
-                                       "viscous diffusion", "heat diffusion", "dt_max"};
+        best[5] = P.dt_max;
+        static const char* names[6] = {"CFL (sound speed + velocity + viscosity)", "force (sqrt(h/|a|))",
+                                       "viscous diffusion", "heat diffusion", "absorbing-layer damping (zeta dt <= 0.5)", "dt_max"};
         int kb = 0;
-        for (int k = 1; k < 5; ++k) if (best[k] < best[kb]) kb = k;
+        for (int k = 1; k < 6; ++k) if (best[k] < best[kb]) kb = k;
         if (limiter) *limiter = names[kb];
         return best[kb];
     }
@@ -271,10 +275,11 @@ template <int D> class Solver {
                    + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_int2).count();
         // energy accumulators (trapezoid over the step)
         for (int b = 0; b < nbody_; ++b) {
-            acc_[b].contact_work += h2 * (pw_old_[4 * b + 0] + pw_new_[4 * b + 0]);
-            acc_[b].gravity_work += h2 * (pw_old_[4 * b + 1] + pw_new_[4 * b + 1]);
-            acc_[b].constraint_work += h2 * (pw_old_[4 * b + 2] + pw_new_[4 * b + 2]);
-            acc_[b].dissipation += h2 * (pw_old_[4 * b + 3] + pw_new_[4 * b + 3]);
+            acc_[b].contact_work += h2 * (pw_old_[kPW * b + 0] + pw_new_[kPW * b + 0]);
+            acc_[b].gravity_work += h2 * (pw_old_[kPW * b + 1] + pw_new_[kPW * b + 1]);
+            acc_[b].constraint_work += h2 * (pw_old_[kPW * b + 2] + pw_new_[kPW * b + 2]);
+            acc_[b].dissipation += h2 * (pw_old_[kPW * b + 3] + pw_new_[kPW * b + 3]);
+            acc_[b].damping_work += h2 * (pw_old_[kPW * b + 4] + pw_new_[kPW * b + 4]);
         }
         for (std::size_t k = 0; k < rigid.size(); ++k) {
             rigid[k].work += h2 * (rigid_power_old_[k] + rigid_power_new_[k]);
@@ -408,7 +413,7 @@ template <int D> class Solver {
         }
         lap(2);
         // 4. pass C: momentum and energy
-        const std::size_t tls = thread_stride(static_cast<std::size_t>(nbody_) * 4);   // per-thread block of tl
+        const std::size_t tls = thread_stride(static_cast<std::size_t>(nbody_) * kPW);   // per-thread block of tl
         std::vector<double> tl(static_cast<std::size_t>(nt) * tls, 0.0);
         if (P.mechanics && !fused) {
             if (cubic) pair_pass<CubicSpline<D>, PassMode::Frc>(fc, false); else pair_pass<WendlandC2<D>, PassMode::Frc>(fc, false);
@@ -472,7 +477,7 @@ template <int D> class Solver {
             b.friction_power = fpow;
             rigid_power_new_[k] = rpow;
             for (int t = 0; t < nt; ++t)
-                for (int bb = 0; bb < nbody_; ++bb) tl[static_cast<std::size_t>(t) * tls + bb * 4 + 0] += cw[static_cast<std::size_t>(t) * cws + bb];
+                for (int bb = 0; bb < nbody_; ++bb) tl[static_cast<std::size_t>(t) * tls + bb * kPW + 0] += cw[static_cast<std::size_t>(t) * cws + bb];
         }
         // 6. powers per body; kinematic particles
         #pragma omp parallel if (s.n > kParallelMin)
@@ -481,13 +486,18 @@ template <int D> class Solver {
             #pragma omp for schedule(static)
             for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
                 const std::size_t i = static_cast<std::size_t>(ii);
-                double* t = &tl[static_cast<std::size_t>(tid) * tls + s.body[i] * 4];
+                double* t = &tl[static_cast<std::size_t>(tid) * tls + s.body[i] * kPW];
                 double gv = 0.0, av = 0.0;
                 for (int d = 0; d < D; ++d) { gv += P.gravity[d] * s.v[i * D + d]; av += a_[i * D + d] * s.v[i * D + d]; }
                 if (s.fixed[i] || !P.mechanics) {
                     t[2] -= s.mass[i] * (av - gv);  // constraint power (gravity power counted separately)
                     for (int d = 0; d < D; ++d) a_[i * D + d] = 0.0;
                     xsph_zero(i);
+                } else if (s.damp[i] > 0.0) {
+                    // absorbing layer: a -= zeta v, its (negative) power booked per body
+                    double v2 = 0.0;
+                    for (int d = 0; d < D; ++d) { a_[i * D + d] -= s.damp[i] * s.v[i * D + d]; v2 += s.v[i * D + d] * s.v[i * D + d]; }
+                    t[4] -= s.mass[i] * s.damp[i] * v2;
                 }
                 t[1] += s.mass[i] * gv;
                 t[3] += s.mass[i] * eav_[i];
@@ -496,7 +506,7 @@ template <int D> class Solver {
         }
         std::fill(pw_new_.begin(), pw_new_.end(), 0.0);
         for (int t = 0; t < nt; ++t)
-            for (int k = 0; k < nbody_ * 4; ++k) pw_new_[k] += tl[static_cast<std::size_t>(t) * tls + k];
+            for (int k = 0; k < nbody_ * kPW; ++k) pw_new_[k] += tl[static_cast<std::size_t>(t) * tls + k];
         lap(4);
     }
 
@@ -902,7 +912,8 @@ template <int D> class Solver {
         if (params.energy_tol > 0.0) {
             double scale = 0.0, bal = 0.0;
             for (const auto& b : energies()) {
-                scale += std::fabs(b.kinetic) + std::fabs(b.internal) + std::fabs(b.contact_work) + std::fabs(b.gravity_work) + std::fabs(b.constraint_work);
+                scale += std::fabs(b.kinetic) + std::fabs(b.internal) + std::fabs(b.contact_work) + std::fabs(b.gravity_work) + std::fabs(b.constraint_work)
+                       + std::fabs(b.damping_work);
                 bal += b.balance();
             }
             escale_ = std::max(std::max(escale_, scale), params.energy_scale_min);
@@ -954,6 +965,7 @@ template <int D> class Solver {
         const double sup = Kernel<D>{params.kernel}.support();
         return std::sqrt(dmax) + sup * dh > params.neighbor_skin * sup * hmin_b_ * 0.5;
     }
+    static constexpr int kPW = 5;   // powers per body: contact, gravity, constraint, AV dissipation, absorbing layer
     std::vector<BodyEnergy> acc_;
     std::vector<double> pw_new_, pw_old_;
     std::vector<double> rigid_power_new_, rigid_power_old_, rigid_fpower_old_;

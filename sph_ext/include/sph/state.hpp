@@ -13,6 +13,7 @@ template <int D> struct ParticleState {
     std::vector<double> S, eps_dot;    // n*D*D deviatoric stress [Pa], strain rate [1/s]
     std::vector<double> eps_p, damage; // n    equivalent plastic strain, damage in [0, 1]
     std::vector<double> T;             // n    temperature [K]
+    std::vector<double> damp;          // n    absorbing-layer damping rate zeta [1/s] (a -= zeta v; 0: none)
     std::vector<std::int32_t> mat, body;   // material index, body index
     std::vector<std::int8_t> fixed;        // 1: kinematic (velocity prescribed, not integrated)
     std::vector<std::int8_t> T_fixed;      // 1: temperature prescribed (Dirichlet)
@@ -23,7 +24,7 @@ template <int D> struct ParticleState {
         rho.assign(n, 0.0); mass.assign(n, 0.0); h.assign(n, 0.0);
         e.assign(n, 0.0); p.assign(n, 0.0); cs.assign(n, 0.0);
         S.assign(n * D * D, 0.0); eps_dot.assign(n * D * D, 0.0);
-        eps_p.assign(n, 0.0); damage.assign(n, 0.0); T.assign(n, 0.0);
+        eps_p.assign(n, 0.0); damage.assign(n, 0.0); T.assign(n, 0.0); damp.assign(n, 0.0);
         mat.assign(n, 0); body.assign(n, 0); fixed.assign(n, 0); T_fixed.assign(n, 0);
     }
 };
