@@ -70,19 +70,36 @@ def standoff_of(cfg: AWJConfig) -> float:
     return cfg.standoff_m if cfg.standoff_m > 0 else 3.0 * cfg.dx_m
 
 
-def add_target(sim, width_m: float, depth_m: float, dx: float) -> np.ndarray:
+def add_target(sim, width_m: float, depth_m: float, dx: float, absorbing_layer_m: float = 0.0,
+               absorbing_strength: float | None = None) -> np.ndarray:
     """The SPEC ZrO2 target (JH-2) as body 0: width × depth below z = 0 (3D: width × width ×
     depth, centred on x = y = 0), the bottom and the sides fixed (two particle rows), the top
-    free. Returns the particle positions (n, sim.dim) [m], z last."""
+    free. With ``absorbing_layer_m`` = L > 0 the block grows by L on each side and at the bottom
+    and that band is an absorbing layer (:mod:`sph_ext.absorbing`, c the zirconia longitudinal
+    wave speed): the width × depth region keeps its size, the waves leaving it are damped
+    instead of reflected by the fixed faces. Returns the particle positions (n, sim.dim) [m],
+    z last."""
     import sph_ext as sx
+    from sph_ext import absorbing
     from sph_ext import materials as M
 
+    if absorbing_layer_m < 0:
+        raise ValueError(f"absorbing_layer_m = {absorbing_layer_m:g} m must be >= 0")
     zr = sim.add_material(M.zirconia())
-    hw = 0.5 * width_m
+    L = float(absorbing_layer_m)
+    hw = 0.5 * width_m + L
+    dep = depth_m + L
     lateral = sim.dim - 1
-    xt = sx.lattice([-hw] * lateral + [-depth_m], [hw] * lateral + [0.0], dx)
-    fixed = ((xt[:, -1] < -depth_m + 2 * dx) | np.any(np.abs(xt[:, :-1]) > hw - 2 * dx, axis=1)).astype(np.int8)
-    sim.add_block(xt, zr, dx, body=0, fixed=fixed)
+    xt = sx.lattice([-hw] * lateral + [-dep], [hw] * lateral + [0.0], dx)
+    fixed = ((xt[:, -1] < -dep + 2 * dx) | np.any(np.abs(xt[:, :-1]) > hw - 2 * dx, axis=1)).astype(np.int8)
+    zeta = None
+    if L > 0:
+        c = absorbing.longitudinal_wave_speed(5850.0, M.JH2_K1, 95.31e9)
+        inner_lo = [-0.5 * width_m] * lateral + [-depth_m]
+        inner_hi = [0.5 * width_m] * lateral + [np.inf]
+        zeta = absorbing.layer_rates(xt, inner_lo, inner_hi, L, c,
+                                     absorbing.DEFAULT_STRENGTH if absorbing_strength is None else absorbing_strength)
+    sim.add_block(xt, zr, dx, body=0, fixed=fixed, damping=zeta)
     return xt
 
 
@@ -228,7 +245,7 @@ def run(cfg: AWJConfig, outdir, progress=None) -> dict:
         energy_drift=float(s.energy_drift), vtu_frames=n_frames,
         kinetic_energy_0_J_per_m=ke0, energy_total_final_J_per_m=total,
         constraint_work_J_per_m=float(np.sum(en["constraint_work"])),
-        energy_balance_rel=(total - float(np.sum(en["constraint_work"])) - ke0) / ke0,
+        energy_balance_rel=(total - float(np.sum(en["constraint_work"])) - float(np.sum(en["damping_work"])) - ke0) / ke0,
         jet_arrival_s=t_arrival, jet_first_interaction_s=t_interact, first_erosion_s=float(H["time_s"][on[0]]) if on.size else None,
         water_volume_fraction=volume_fraction(cfg.abrasive_wt_percent),
     )

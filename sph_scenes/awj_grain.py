@@ -14,9 +14,12 @@ Model: 2D plane strain (the grain is a cylinder of the grain diameter per metre 
 with ``dim = 3``, a sphere on a square target (width × width × depth; the 2D/3D check: per unit
 grain mass the sphere erodes 0.54–0.75 of what the cylinder erodes, see ``studies/ch4_awj.py``), SPEC
 alumina grain (Mie–Grüneisen + elastic, body 1), SPEC ZrO2 target (JH-2 polynomial EOS + JH-2
-strength, body 0), width × depth, bottom and sides fixed (two particle rows), top free. Only
-compressive pressure and artificial viscosity act across the grain–coating interface
-(frictionless, no adhesion). The window is ``t_window_s`` after first contact.
+strength, body 0), width × depth, bottom and sides fixed (two particle rows), top free; with
+``absorbing_layer_m`` = L > 0 the block grows by L at the sides and the bottom and that band damps
+the outgoing stress wave (:mod:`sph_ext.absorbing`, ``absorbing_strength`` = ζ_max L / c) instead
+of letting the fixed faces send it back into the crater (see ``studies/ch4_awj.py`` for what that
+changes). Only compressive pressure and artificial viscosity act across the grain–coating
+interface (frictionless, no adhesion). The window is ``t_window_s`` after first contact.
 
 Eroded (SPEC §5, the same rule as the jet scene): coating particles whose density fell below the
 initial one by ``eroded_density_drop`` or that moved above the original surface by more than dx.
@@ -61,6 +64,11 @@ class GrainImpactConfig(Config):
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
     dim: int = param(2, doc="2 = plane strain (a cylinder), 3 = a sphere on a square target", choices=(2, 3),
                      record_default=False)
+    absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added outside the target's sides and "
+                                     "bottom (0: the SPEC fixed faces reflect; see sph_ext.absorbing)", ge=0.0,
+                                     record_default=False)
+    absorbing_strength: float = param(30.0, doc="zeta_max L / c of the absorbing layer", gt=0.0,
+                                      record_default=False)
 
 
 def grain_mass_kg_per_m(cfg: GrainImpactConfig) -> float:
@@ -83,7 +91,7 @@ def build(cfg: GrainImpactConfig):
         raise ValueError("target_width_m must be at least 4 and target_depth_m at least 2 grain diameters "
                          "(the fixed faces would touch the crater)")
     sim = sx.Simulation(cfg.dim, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
-    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx)
+    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx, cfg.absorbing_layer_m, cfg.absorbing_strength)
     abr = sim.add_material(M.alumina("elastic"))
     a = math.radians(cfg.angle_deg)
     R = 0.5 * cfg.grain_diameter_m
@@ -135,6 +143,8 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
     m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
     m_dmg = float(mass[D > 0.99].sum())
+    # target particles in the absorbing layer (outside the nominal width x depth)
+    outside = (x0[:, -1] < -cfg.target_depth_m) | np.any(np.abs(x0[:, :-1]) > 0.5 * cfg.target_width_m, axis=1)
     cr = crater(x0, x1[:nt], info["z_surface"], dx, cfg.dim, 0.5 * cfg.grain_diameter_m)
     # the pit profile in the impact plane (3D: the two lattice rows next to y = 0)
     band = np.ones(nt, bool) if cfg.dim == 2 else np.abs(x0[:, 1]) < dx
@@ -165,7 +175,10 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
         grain_energy_kept=float(H["kinetic_grain_J"][-1]) / ke0,
         energy_drift=float(s.energy_drift), vtu_frames=n_frames,
         energy_balance_rel=(float(np.sum(en["kinetic"]) + np.sum(en["internal"])) - float(np.sum(en["constraint_work"]))
-                            - ke0) / ke0,
+                            - float(np.sum(en["damping_work"])) - ke0) / ke0,
+        absorbing_layer_m=cfg.absorbing_layer_m, absorbing_strength=cfg.absorbing_strength,
+        absorbed_energy_share=-float(np.sum(en["damping_work"])) / ke0,
+        eroded_in_layer_share=float(mass[er & outside].sum()) / max(m_er, 1e-300),
     )
     (outdir / "scene_metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

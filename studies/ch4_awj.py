@@ -4,15 +4,27 @@ Design matrix: A) abrasive 1 and 3 wt % at 30°; B) 1 wt % at 30, 45, 60, 90° (
 surface); each angle also water-only (0 wt %), which separates the water's share of the
 erosion; C) 1 wt % at 30° for four exposure times, from the time scaling below; G) one grain
 of the jet on the dry coating at each angle of B (the abrasive's share, see below), with a
-resolution series at 30° and 90°, and a pair per angle of ``grain_pair_angles_deg`` that puts the
-2D cylinder of series G beside a 3D sphere on the same target section (what the plane-strain
-reduction changes). Extra: a resolution series of the jet at 1 wt %, 30° (speed against accuracy).
+resolution series at 30° and 90°, a boundary check (series G's absorbing target against fixed
+faces and the SPEC target) with the absorbing layer's own check, and a pair per angle of
+``grain_pair_angles_deg`` that puts a 2D cylinder beside a 3D sphere on the same target section
+(what the plane-strain reduction changes). Extra: a resolution series of the jet at 1 wt %, 30°
+(speed against accuracy).
 
 Models: the jet, :mod:`sph_scenes.awj` (2D plane strain, water MG + viscosity, alumina discs
 MG + elastic, ZrO2 JH-2, all faces but the top fixed); the grain, :mod:`sph_scenes.awj_grain`
-(the same target and grain material, a 25 µm disc at 300 m/s, 600 ns after contact, dx 1.25
-µm). Eroded = coating particles whose density fell below the initial one (by 2 %) or that
-left the surface (SPEC).
+(the same target material and grain material, a 25 µm disc at 300 m/s, 600 ns after contact, dx
+2.5 µm, on 300 × 150 µm with a 200 µm absorbing layer outside its sides and bottom, see below).
+Eroded = coating particles whose density fell below the initial one (by 2 %) or that left the
+surface (SPEC).
+
+Why series G's target absorbs: fixed faces (SPEC §5: all but the top) are rigid walls that send
+the impact's stress wave back within the window; the reflected tension opens the damaged
+material, which the density-drop rule counts as eroded, so with fixed faces ER measures the
+domain as much as the impact (below: 1.6–3.6× the absorbing value). A real coating sends the
+wave on into its substrate: zirconia and a nickel superalloy have nearly the same acoustic
+impedance (ρc ≈ 3.9e7 and 4.6e7 kg/(m² s), amplitude reflection 0.08) and the substrate is
+millimetres thick, so the absorbing layer (:mod:`sph_ext.absorbing`) is the closer model. The
+SPEC target is kept as the boundary check.
 
 Why series G: in the jet runs the grains add no erosion. The water-only runs erode 89–110 % of
 what the 1 wt % runs erode, and at the end of the window the grains sit 1.5–8.7 particle
@@ -30,45 +42,56 @@ shielding). The water's share: ER_w = eroded by the water-only jet / water mass 
 at the water flow ṁ (1 − w)/w that carries w = 1 wt %. For Zeng–Kim, R_ZK = C ρ ṁ (V_p + V_f)/m
 with the grain as a sphere of the disc diameter; C is fitted to R_abr over the angles of G.
 
-Measured (full matrix, 2026-12-16/17, 2 workers): the 11 jet runs in 87 min wall (the dx
-2.5 µm run 87 min of it, the matrix runs 5.4–11.4 min each); series G in 34 min wall (the
-two dx 0.625 µm runs 27 min each on one core, the dx 1.25 µm runs 3 min each), 2 h in all
-when run from scratch. Goal 3 h.
+Measured (jet: full matrix, 2026-12-16/17, 2 workers, the 11 jet runs in 87 min wall, the dx
+2.5 µm run 87 min of it, the matrix runs 5.4–11.4 min each; series G and its checks:
+2026-12-17, 2 workers, about 75 min wall, of which the two dx 1.25 µm runs ~26 min each
+(157,116 particles) and the two SPEC-target runs 13–14 min each; a series G run at dx 2.5 µm
+takes 160–200 s on 1 thread). Goal 3 h.
 
-* Grain, ER by the SPEC rule at 90°: 6.45 / 12.8 / 8.82 / 8.78 kg/kg at dx 5 / 2.5 / 1.25 /
-  0.625 µm (−0.4 % over the last halving: converged); at 30°: 0 / 4.92 / 3.12 / 4.20 (+35 %:
-  not converged, the band 3.1–4.9 is its uncertainty). At dx 1.25 µm, ER = 3.12 / 5.66 /
-  8.15 / 8.82 at 30 / 45 / 60 / 90°: R_abr = 0.040–0.114 kg/s. Zeng–Kim's angle dependence
-  follows with one constant: R_abr / R_ZK(C = 1) = 25.4 / 23.2 / 22.3 / 18.2, fitted C = 20.4.
+* Series G (absorbing, dx 2.5 µm): ER by the SPEC rule = 1.37 / 2.33 / 3.96 / 4.92 kg/kg at
+  30 / 45 / 60 / 90°, R_abr = 0.018–0.063 kg/s. Zeng–Kim's angle dependence follows with one
+  constant: R_abr / R_ZK(C = 1) = 11.2 / 9.6 / 10.9 / 10.2, fitted C = 10.3 (90°/30° = 3.6).
+  The fully damaged mass (D > 0.99) is 6.4 / 11.6 / 15.3 / 18.2 kg/kg, reaching 94–131 µm deep.
+* Resolution (absorbing, 90°): ER 5.58 / 4.92 / 6.11 at dx 5 / 2.5 / 1.25 µm (+24 % over the
+  last halving: not converged; the damaged mass 12.5 / 18.2 / 13.4 moves as much), so series
+  G's values carry about ±25 %. The earlier series on the fixed 300 × 150 µm target reached dx
+  0.625 µm: 6.45 / 12.8 / 8.82 / 8.78 at 5 / 2.5 / 1.25 / 0.625 µm at 90°, 0 / 4.92 / 3.12 / 4.20
+  at 30° (with the layer dx 0.625 µm is 630,000 particles, several hours a run here).
+* Boundary check (dx 2.5 µm; ER absorbing / fixed 300 × 150 µm / SPEC 2000 × 500 µm): 90°:
+  4.92 / 12.76 / 7.91; 30°: 1.37 / 4.92 / 1.39. The SPEC target equals the absorbing one at 30°
+  (1.02×) and gives 1.61× at 90°, where its fixed bottom 500 µm down sends the normal-incidence
+  wave straight back; the small fixed target gives 3.6× and 2.6×. The fully damaged mass moves
+  far less: 18.2 / 19.3 / 18.9 at 90°, 6.4 / 10.5 / 6.5 at 30°. Zeng–Kim C fitted over 30° and
+  90° at this dx: 10.2 absorbing, 16.1 SPEC target, 27.2 small fixed target (the series G of
+  2026-12-16, fixed faces at dx 1.25 µm, had C = 20.4: an overstatement by the reflections).
+* Absorbing-layer check (90°, dx 2.5 µm): L = 100 / 200 / 300 / 400 µm at strength ζ_max L / c
+  = 30: ER 10.1 / 4.92 / 5.07 / 5.05 (the layer converges from 200 µm on, 2–3 %); at L = 200 µm,
+  strength 15 / 30 / 60: 4.01 / 4.92 / 7.43 (too steep a layer reflects at its gradient). ER
+  4.0–5.1 is the layer's own uncertainty; the damaged mass is 18.2–18.5 in every variant and the
+  layer takes 4.0–4.6 % of the grain's energy (none of the eroded particles lie in it).
 * ER counts the cracked and dilated zone (density 2 % down), an upper bound of what the jet
-  removes; the mass lifted above the surface alone is 0.68–1.95 kg/kg at dx 1.25 µm and grows
-  with refinement (1.09 / 1.95 / 2.69 at 90°): a lower bound, not converged. The fully damaged
-  mass (D > 0.99) is 7–17 kg/kg. The eroded particles lie within 78 µm of the surface (99th
-  percentile; 101 µm at 90°, dx 0.625 µm), at most 1.1 % of them below 100 µm: the fixed
-  bottom (150 µm) barely touches ER.
-* 2D cylinder against 3D sphere (``grain_pair``: dx 5 µm on series G's target, 300 × 150 µm,
-  300 µm square in 3D, 600 ns): per unit grain mass the sphere erodes 0.75 (90°) and 0.54 (60°)
+  removes; the mass lifted above the surface alone (ER detached) is 0.26 / 0.41 / 0.52 / 0.48
+  kg/kg in series G and 1.07 at 90°, dx 1.25 µm: a lower bound, not converged. The eroded
+  particles lie near the surface (within 78 µm on the fixed target, 99th percentile), yet the
+  fixed bottom 150 µm down sets how many there are: the wave it reflects opens them (an
+  earlier reading of this study, that the bottom barely touches ER because no eroded particle
+  lies near it, was wrong).
+* 2D cylinder against 3D sphere (``grain_pair``: dx 5 µm on the 300 × 150 µm section with
+  fixed faces, 300 µm square in 3D, 600 ns; measured 2026-12-17 before series G took its layer): per unit grain mass the sphere erodes 0.75 (90°) and 0.54 (60°)
   of what the cylinder erodes (ER 4.81 against 6.45, 1.88 against 3.48; 0.71 and 0.51 per
   lattice-carried mass), its fully damaged mass is 0.46 / 0.44 of the cylinder's and it lifts
   little (ER detached 0.10 / 0 against 0.70 / 0.35); its damage reaches 17.5 µm deep against
   63–68 µm (the sphere's stress field decays faster). So series G's plane-strain ratios overstate
-  a spherical grain's by about 1.3–2×. Measured at 5 particles across the grain (dx 5 µm
-  under-resolves ER by about 25 % at 90°, series G's resolution table); the 3D runs took 1322–
+  a spherical grain's by about 1.3–2× (on fixed faces; with the layer the 3D target would be 1.4
+  million particles). Measured at 5 particles across the grain; the 3D runs took 1322–
   1327 s each on one thread (108,056 particles, sharing the 2 cores with three other jobs).
-* Target size (the same pair on 200 × 100 µm, 200 µm square in 3D, kept in results/ch4 as
-  an earlier default): ER 7.67 / 5.23 (2D) and 5.54 / 2.56 (3D) at 90 / 60°, so the 3D/2D ratio
-  holds (0.72 / 0.49) while ER itself drops 13–33 % from the smaller to series G's target at
-  dx 5 µm: waves reflected from the fixed faces dilate material that the density-drop rule
-  counts.
-* Series G's target against the SPEC §5 target (``grain_target_check_angles_deg``, dx 2.5 µm,
-  2000 × 500 µm, 160,080 particles, 22 min a run while sharing the cores): ER 7.91 against 12.76
-  at 90° (0.62×), 1.39 against 4.92 at 30° (0.28×); the fully damaged mass 18.9 against 19.3
-  (0.98×) and 6.5 against 10.5 (0.62×). At dx 2.5 µm and 90°, ER is 12.8 / 11.5 / 10.2 on
-  300 × 150 / 450 × 225 / 600 × 300 µm, 13.8 / 13.4 on 600 / 900 × 150 µm and 10.5 on 300 × 300 µm:
-  the depth of the fixed bottom sets it. So series G's ER, R_abr and fitted C are upper bounds,
-  by 1.6× at 90° and 3.5× at 30°, and its angle dependence is too flat (90°/30° 5.7 on the SPEC
-  target against 2.6). Rerunning series G on the SPEC target (640,000 particles at dx 1.25 µm,
-  about 2 h a run) is left to do.
+* The same pair on 200 × 100 µm (200 µm square in 3D, an earlier default): ER 7.67 / 5.23 (2D)
+  and 5.54 / 2.56 (3D) at 90 / 60°, so the 3D/2D ratio holds (0.72 / 0.49) while ER itself
+  drops 13–33 % from the smaller to the 300 × 150 µm fixed target at dx 5 µm.
+* Fixed target size (ad hoc, dx 2.5 µm, 90°): ER 12.8 / 11.5 / 10.2 on 300 × 150 / 450 × 225 /
+  600 × 300 µm, 13.8 / 13.4 on 600 / 900 × 150 µm, 10.5 on 300 × 300 µm and 7.9 on the SPEC
+  2000 × 500 µm: the depth of the fixed bottom sets it; the absorbing layer removes that
+  dependence (the layer check above).
 * Water share (jet, dx 5 µm): 0.082–0.093 kg/s, not converged: the jet's eroded mass halves
   with each halving of dx (3.45e-5, 1.67e-5, 0.90e-5 kg/m at 10, 5, 2.5 µm, 1 wt % at 30°),
   the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
@@ -104,22 +127,36 @@ class AWJStudyConfig(Config):
     abrasive_flow_kg_per_s: float = param(MDOT_KG_S, unit="kg/s", doc="abrasive flow of the SPEC jet", gt=0.0)
     resolution_dx_m: tuple[float, ...] = param((10e-6, 5e-6, 2.5e-6), unit="m",
                                                doc="dx of the resolution series (1 wt %, 30°)", gt=0.0)
-    grain: GrainImpactConfig = param(GrainImpactConfig(), doc="series G: one grain on the dry coating")
+    # series G's target: 300 x 150 µm with a 200 µm absorbing layer outside its sides and bottom (the coating
+    # on a nearly impedance-matched substrate: the impact's wave leaves instead of coming back from fixed faces)
+    # (dx 2.5 µm: 39,000 particles, ~3 min a run; at dx 1.25 µm the layer makes it 157,000 and ~40 min)
+    grain: GrainImpactConfig = param(GrainImpactConfig(dx_m=2.5e-6, absorbing_layer_m=200e-6),
+                                     doc="series G: one grain on the dry coating")
     grain_angles_deg: tuple[float, ...] = param((30.0, 45.0, 60.0, 90.0), unit="deg",
                                                 doc="series G angles (empty: no grain runs)", gt=0.0, le=90.0)
-    grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 0.625e-6), unit="m",
-                                                     doc="dx of the grain resolution series (30° and 90°)", gt=0.0)
-    # the 2D/3D pair on series G's target: the 2D runs are series G's at dx 5 µm (reused), the 3D
-    # sphere on a 300 × 300 × 150 µm target (108,000 particles) costs about 15 min on 1 thread
+    grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 1.25e-6), unit="m",
+                                                     doc="dx of the grain resolution series", gt=0.0)
+    grain_resolution_angles_deg: tuple[float, ...] = param((30.0, 90.0), unit="deg", gt=0.0, le=90.0,
+                                                           doc="angles of the grain resolution series")
+    # the 2D/3D pair on series G's 300 x 150 µm section with fixed faces (a layer 200 µm thick would
+    # make the 3D target 1.4 million particles at dx 5 µm): the 3D sphere on a 300 × 300 × 150 µm target
+    # (108,000 particles) costs about 15 min on 1 thread
     grain_pair: GrainImpactConfig = param(GrainImpactConfig(dx_m=5e-6, frames=0),
                                           doc="scene of the 2D/3D grain pair (its dim and angle are set per run)")
     grain_pair_angles_deg: tuple[float, ...] = param((90.0, 60.0), unit="deg", gt=0.0, le=90.0,
                                                      doc="angles of the 2D/3D grain pair (empty: none)")
-    # series G's 300 x 150 µm target against the SPEC §5 one (2000 µm wide, 500 µm deep): 160,000
-    # particles at dx 2.5 µm, about 16 min a run on 1 thread
-    grain_target_check_angles_deg: tuple[float, ...] = param((90.0, 30.0), unit="deg", gt=0.0, le=90.0,
-                                                             doc="angles of the target-size check (empty: none)")
-    grain_target_check_dx_m: float = param(2.5e-6, unit="m", doc="dx of the target-size check", gt=0.0)
+    # the boundary check at one dx: series G's absorbing target against the same 300 x 150 µm with fixed faces
+    # and the SPEC §5 target (2000 µm wide, 500 µm deep, fixed faces: 160,000 particles at dx 2.5 µm, about
+    # 16 min a run on 1 thread)
+    grain_target_check_angles_deg: tuple[float, ...] = param((30.0, 90.0), unit="deg", gt=0.0, le=90.0,
+                                                             doc="angles of the boundary check (empty: none)")
+    grain_target_check_dx_m: float = param(2.5e-6, unit="m", doc="dx of the boundary check", gt=0.0)
+    # the absorbing layer's own check (90°, the boundary check's dx): other thicknesses at the default
+    # strength, other strengths at the default thickness
+    grain_layer_check_thickness_m: tuple[float, ...] = param((100e-6, 300e-6, 400e-6), unit="m", gt=0.0,
+                                                             doc="layer thicknesses of the layer check (empty: none)")
+    grain_layer_check_strength: tuple[float, ...] = param((15.0, 60.0), gt=0.0,
+                                                          doc="layer strengths zeta_max L / c of the layer check")
     spec_target_m: tuple[float, float] = param((2000e-6, 500e-6), unit="m", doc="SPEC §5 target width and depth",
                                                gt=0.0)
 
@@ -130,6 +167,10 @@ def _n(wt, a):
 
 def _g(a, dx=None):
     return f"grain{a:g}deg" + (f"-dx{dx * 1e6:g}um" if dx is not None else "")
+
+
+def _layer(a, dx, L, strength):
+    return _g(a, dx) + f"-layer{L * 1e6:g}um-s{strength:g}"
 
 
 def _pair(a, dim):
@@ -157,18 +198,36 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
                                             abrasive_diameter_m=cfg.scene.abrasive_diameter_m),
             cost=resolution_cost(cfg.scene.dx_m, dx))
     g = cfg.grain
+
+    def gcost(c: GrainImpactConfig) -> float:
+        # particle-steps against a 300 x 150 µm target at dx 1.25 µm without a layer (~3 min on 1 thread)
+        L = c.absorbing_layer_m
+        area = (c.target_width_m + 2 * L) * (c.target_depth_m + L) / (300e-6 * 150e-6)
+        return 0.4 * area * resolution_cost(1.25e-6, c.dx_m)
+
+    def addg(name, c):
+        add(name, c, cost=gcost(c))
+
     for a in cfg.grain_angles_deg:
-        add(_g(a), replace(g, angle_deg=a), cost=0.05)
-    for a in sorted({30.0, 90.0} & set(cfg.grain_angles_deg)):
+        addg(_g(a), replace(g, angle_deg=a))
+    for a in cfg.grain_resolution_angles_deg:
         for dx in cfg.grain_resolution_dx_m:
             if not math.isclose(dx, g.dx_m):
-                add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
+                addg(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0))
+    dx = cfg.grain_target_check_dx_m
     for a in cfg.grain_target_check_angles_deg:
-        dx = cfg.grain_target_check_dx_m
         w, d = cfg.spec_target_m
-        add(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0), cost=0.05 * resolution_cost(g.dx_m, dx))
-        add(_g(a, dx) + "-spec-target", replace(g, angle_deg=a, dx_m=dx, frames=0, target_width_m=w, target_depth_m=d),
-            cost=0.05 * resolution_cost(g.dx_m, dx) * w * d / (g.target_width_m * g.target_depth_m))
+        if not math.isclose(dx, g.dx_m):
+            addg(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0))
+        addg(_g(a, dx) + "-fixed", replace(g, angle_deg=a, dx_m=dx, frames=0, absorbing_layer_m=0.0))
+        addg(_g(a, dx) + "-spec-target", replace(g, angle_deg=a, dx_m=dx, frames=0, target_width_m=w, target_depth_m=d,
+                                                 absorbing_layer_m=0.0))
+    if g.absorbing_layer_m > 0:
+        for L in cfg.grain_layer_check_thickness_m:
+            addg(_layer(90.0, dx, L, g.absorbing_strength), replace(g, angle_deg=90.0, dx_m=dx, frames=0, absorbing_layer_m=L))
+        for st in cfg.grain_layer_check_strength:
+            addg(_layer(90.0, dx, g.absorbing_layer_m, st), replace(g, angle_deg=90.0, dx_m=dx, frames=0,
+                                                                    absorbing_strength=st))
     for a in cfg.grain_pair_angles_deg:
         p = cfg.grain_pair
         add(_pair(a, 3), replace(p, angle_deg=a, dim=3), cost=0.05 * p.target_width_m / p.dx_m)
@@ -210,7 +269,7 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     from sph_scenes.awj import pit_profile
 
     pair_runs = [o for o in outcomes if o.spec.name.startswith("pair")]
-    target_runs = [o for o in outcomes if o.spec.name.endswith("-spec-target")]
+    target_runs = [o for o in outcomes if o.spec.name.endswith(("-spec-target", "-fixed")) or "-layer" in o.spec.name]
     grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)
                   and o not in pair_runs and o not in target_runs]
     outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)]
@@ -371,38 +430,82 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
 
 
 def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metrics) -> None:
-    """Series G's target (all faces but the top fixed, 300 × 150 µm) against the SPEC §5 target
-    (2000 × 500 µm), the same grain and dx: what the reduced target changes."""
+    """The boundary check: series G's target (absorbing layer outside its sides and bottom) against
+    the same target with fixed faces and the SPEC §5 target (fixed faces), the same grain and dx;
+    then the absorbing layer's own thickness and strength check at 90°."""
+    from tbc_analysis.analytic.erosion import fit_zeng_kim_efficiency
+
+    g, dx = cfg.grain, cfg.grain_target_check_dx_m
+    tb = {o.spec.name: o.metrics for o in target_runs}
     rows, out = [], {}
-    for o in target_runs:
-        m = o.metrics
-        ref = grain_by.get(o.spec.name[: -len("-spec-target")])
-        if ref is None:
+    for a in cfg.grain_target_check_angles_deg:
+        ref, fx, sp = _grain_at(grain_by, g, a, dx), tb.get(_g(a, dx) + "-fixed"), tb.get(_g(a, dx) + "-spec-target")
+        if ref is None or fx is None or sp is None:
             continue
         r = ref.metrics
-        ratio = _er_ratios(m, r)
-        rows.append([m["angle_deg"], m["dx_m"] * 1e6, r["ER_eroded"], m["ER_eroded"], ratio["ER_eroded"],
-                     r["ER_damaged"], m["ER_damaged"], ratio["ER_damaged"], r["ER_detached"], m["ER_detached"],
-                     r["engine_wall_s"], m["engine_wall_s"]])
-        out[f"{m['angle_deg']:g}"] = dict(dx_m=m["dx_m"], series_g=dict(ER_eroded=r["ER_eroded"], ER_damaged=r["ER_damaged"],
-                                                                       ER_detached=r["ER_detached"]),
-                                          spec_target=dict(ER_eroded=m["ER_eroded"], ER_damaged=m["ER_damaged"],
-                                                           ER_detached=m["ER_detached"]), ratio_spec_over_series_g=ratio)
-    if not rows:
-        return
-    g = cfg.grain
-    page.heading("Series G's target against the SPEC target")
-    page.text(f"The same grain on series G's target ({g.target_width_m * 1e6:g} × {g.target_depth_m * 1e6:g} µm) and on "
-              f"the SPEC §5 one ({cfg.spec_target_m[0] * 1e6:g} × {cfg.spec_target_m[1] * 1e6:g} µm), all faces but the "
-              "top fixed in both. Waves reflected from the nearer fixed faces of the small target dilate material that "
-              "the density-drop rule counts as eroded; the fully damaged mass barely changes. A ratio below 1 is the "
-              "factor by which series G's eroded ratios (and the rates and C fitted to them) overstate the SPEC target's.")
-    page.table("Target size (ER in kg per kg of grain)", ["angle (°)", "dx (µm)", "ER eroded, series G target",
-                                                          "ER eroded, SPEC target", "SPEC / G", "ER damaged, G",
-                                                          "ER damaged, SPEC", "SPEC / G", "ER detached, G",
-                                                          "ER detached, SPEC", "wall G (s)", "wall SPEC (s)"],
-               rows, csv_name="grain_target_size.csv")
-    metrics["grain_target_check"] = out
+        rf, rs = _er_ratios(fx, r), _er_ratios(sp, r)
+        rows.append([a, r["ER_eroded"], fx["ER_eroded"], sp["ER_eroded"], rf["ER_eroded"], rs["ER_eroded"],
+                     r["ER_damaged"], fx["ER_damaged"], sp["ER_damaged"], r["ER_detached"], fx["ER_detached"],
+                     sp["ER_detached"], r["absorbed_energy_share"], r["engine_wall_s"], fx["engine_wall_s"],
+                     sp["engine_wall_s"]])
+        out[f"{a:g}"] = dict(dx_m=dx, **{k: dict(ER_eroded=m["ER_eroded"], ER_damaged=m["ER_damaged"],
+                                                 ER_detached=m["ER_detached"], wall_s=m["engine_wall_s"])
+                                         for k, m in (("absorbing", r), ("fixed", fx), ("spec_target", sp))},
+                             ratio_fixed_over_absorbing=rf, ratio_spec_over_absorbing=rs)
+    if rows:
+        page.heading("Boundary check: absorbing layer, fixed faces, SPEC target")
+        page.text(f"The same grain at dx {dx * 1e6:g} µm on series G's target ({g.target_width_m * 1e6:g} × "
+                  f"{g.target_depth_m * 1e6:g} µm with a {g.absorbing_layer_m * 1e6:g} µm absorbing layer outside its "
+                  "sides and bottom, strength ζ_max L / c = "
+                  f"{g.absorbing_strength:g}), on the same target with its sides and bottom fixed, and on the SPEC §5 "
+                  f"target ({cfg.spec_target_m[0] * 1e6:g} × {cfg.spec_target_m[1] * 1e6:g} µm, all faces but the top "
+                  "fixed). Fixed faces send the impact's stress wave back within the window; the reflected tension "
+                  "opens damaged material, which the density-drop rule counts as eroded. The fully damaged mass, set "
+                  "mostly in the first ~100 ns, changes less than the eroded mass. A real coating sends the "
+                  "wave on into a substrate of nearly the same impedance (ρc: zirconia 3.9e7, a nickel superalloy "
+                  "about 4.6e7 kg/(m² s)), which the absorbing layer stands for.")
+        page.table("Boundary check (ER in kg per kg of grain)",
+                   ["angle (°)", "ER eroded, absorbing", "ER eroded, fixed", "ER eroded, SPEC target", "fixed / absorbing",
+                    "SPEC / absorbing", "ER damaged, absorbing", "ER damaged, fixed", "ER damaged, SPEC",
+                    "ER detached, absorbing", "ER detached, fixed", "ER detached, SPEC", "energy absorbed (share)",
+                    "wall absorbing (s)", "wall fixed (s)", "wall SPEC (s)"], rows, csv_name="grain_boundary.csv")
+        ang = [row[0] for row in rows]
+        if len(ang) > 1:
+            mdot = cfg.abrasive_flow_kg_per_s
+            zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
+            fits = {}
+            for col, key in ((1, "absorbing"), (2, "fixed"), (3, "spec_target")):
+                r_abr = np.array([row[col] for row in rows]) * mdot
+                fits[key] = fit_zeng_kim_efficiency(r_abr, zk) if np.any(zk > 0) and np.any(r_abr > 0) else float("nan")
+            label = {"absorbing": "absorbing layer (series G's target)", "fixed": "the same target, fixed faces",
+                     "spec_target": "SPEC target, fixed faces"}
+            page.table(f"Zeng–Kim C fitted per boundary at dx {dx * 1e6:g} µm over "
+                       f"{', '.join(f'{a:g}' for a in ang)}° (the same rule as series G's fit)",
+                       ["boundary", "C"], [[label[k], v] for k, v in fits.items()])
+            out["C_fitted"] = fits
+        metrics["grain_target_check"] = out
+    base = _grain_at(grain_by, g, 90.0, dx)
+    bname = base.spec.name if base else _g(90.0, dx)
+    layer = sorted([o.metrics for o in target_runs if "-layer" in o.spec.name] + ([base.metrics] if base else []),
+                   key=lambda m: (m["absorbing_layer_m"], m.get("absorbing_strength", 0.0)))
+    layer = [m for m in layer if m["absorbing_layer_m"] > 0]
+    if len(layer) > 1:
+        names = {id(o.metrics): o.spec.name for o in target_runs}
+        page.table("Absorbing-layer check (90°, dx %g µm): thickness and strength" % (dx * 1e6),
+                   ["run", "layer (µm)", "strength ζ_max L / c", "particles", "ER eroded", "ER damaged", "ER detached",
+                    "energy absorbed (share)", "wall (s)"],
+                   [[names.get(id(m), bname), m["absorbing_layer_m"] * 1e6, m["absorbing_strength"],
+                     m["n_particles"], m["ER_eroded"],
+                     m["ER_damaged"], m["ER_detached"], m["absorbed_energy_share"], m["engine_wall_s"]] for m in layer],
+                   csv_name="grain_layer_check.csv")
+        er = [m["ER_eroded"] for m in layer if m["absorbing_layer_m"] >= g.absorbing_layer_m]
+        metrics["grain_layer_check"] = dict(ER_eroded_min=min(er), ER_eroded_max=max(er),
+                                            runs={names.get(id(m), bname): m["ER_eroded"] for m in layer})
+
+
+def _grain_at(grain_by: dict, g: GrainImpactConfig, angle_deg: float, dx_m: float):
+    """Series G's run at this angle and dx (its own run where dx is series G's), or None."""
+    return grain_by.get(_g(angle_deg) if math.isclose(dx_m, g.dx_m) else _g(angle_deg, dx_m))
 
 
 def _er_ratios(num: dict, den: dict) -> dict:
@@ -611,9 +714,11 @@ STUDY = Study(
     report=report,
     quick={"scene": {"dx_m": 10e-6, "target_width_m": 500e-6, "target_depth_m": 100e-6, "jet_length_m": 300e-6,
                      "abrasive_diameter_m": 40e-6, "frames": 3, "t_after_s": 0.2e-6},
-           "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,), "grain": {"frames": 2, "dx_m": 2.5e-6, "t_window_s": 300e-9},
+           "concentrations_wt_percent": (1.0,), "resolution_dx_m": (10e-6,), "grain": {"frames": 2, "dx_m": 2.5e-6, "t_window_s": 300e-9,
+                                                                                       "absorbing_layer_m": 50e-6},
            "grain_resolution_dx_m": (5e-6,),
            "grain_pair": {"target_width_m": 100e-6, "target_depth_m": 50e-6, "t_window_s": 300e-9},
-           "grain_pair_angles_deg": (90.0,), "grain_target_check_angles_deg": ()},
+           "grain_pair_angles_deg": (90.0,), "grain_target_check_angles_deg": (),
+           "grain_layer_check_thickness_m": (), "grain_layer_check_strength": ()},
     description=__doc__,
 )

@@ -20,15 +20,15 @@ from tbcrun import run_study
 @pytest.fixture(scope="module")
 def outcomes(tmp_path_factory):
     root = tmp_path_factory.mktemp("ch4")
-    # the target-size check on a stand-in "SPEC" target of 200 x 100 µm (the real one is 2000 x 500 µm)
+    # the boundary check on a stand-in "SPEC" target of 200 x 100 µm (the real one is 2000 x 500 µm)
     cfg = STUDY.config(quick=True, data={"concentrations_wt_percent": (1.0,), "angles_deg": (90.0,),
                                          "grain_target_check_angles_deg": (90.0,), "spec_target_m": (200e-6, 100e-6)})
     # series A (30 deg) is part of every design; keep the test small: the two 90 deg jet runs,
-    # the 90 deg grain of series G, the 2D/3D grain pair and the target-size check only
+    # the 90 deg grain of series G, the 2D/3D grain pair and the boundary check only
     specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90") or s.name == "grain90deg"
              or s.name.startswith("pair") or s.name.startswith("grain90deg-dx2.5um")]
     assert {s.name for s in specs} == {"w1-a90", "w0-a90", "grain90deg", "pair3d-grain90deg", "pair2d-grain90deg",
-                                       "grain90deg-dx2.5um", "grain90deg-dx2.5um-spec-target"}
+                                       "grain90deg-dx2.5um-fixed", "grain90deg-dx2.5um-spec-target"}
     study = dataclasses.replace(STUDY, design=lambda c: specs)
     out = run_study(study, cfg, results_root=root / "res", reports_root=root / "rep",
                     executor="processes", workers=2, stream=io.StringIO())
@@ -140,11 +140,21 @@ def test_sphere_on_a_square_target_is_symmetric_and_balances_energy(outcomes):
     assert page["ratio_3d_over_2d"]["ER_eroded"] == pytest.approx(m["ER_eroded"] / m2["ER_eroded"], rel=1e-12)
 
 
-def test_target_size_check_divides_the_two_targets(outcomes):
+def test_boundary_check_divides_the_three_targets(outcomes):
+    """Series G's target (quick: a 50 µm absorbing layer outside 300 x 150 µm), the same target with
+    fixed faces and the stand-in SPEC target: the particle counts follow from the geometry, the page's
+    ratios from the runs, and the absorbing run books the energy its layer takes."""
     root, out = outcomes
-    small, big = out["grain90deg-dx2.5um"].metrics, out["grain90deg-dx2.5um-spec-target"].metrics
+    ab = out["grain90deg"].metrics          # series G's own run: the check's dx is series G's
+    fx = out["grain90deg-dx2.5um-fixed"].metrics
+    big = out["grain90deg-dx2.5um-spec-target"].metrics
     assert out["grain90deg-dx2.5um-spec-target"].spec.config.target_width_m == 200e-6
-    assert small["n_particles"] - big["n_particles"] == 120 * 60 - 80 * 40   # 300 x 150 against 200 x 100 µm at 2.5 µm
+    assert fx["n_particles"] - big["n_particles"] == 120 * 60 - 80 * 40      # 300 x 150 against 200 x 100 µm at 2.5 µm
+    assert ab["n_particles"] - fx["n_particles"] == 160 * 80 - 120 * 60      # 400 x 200 µm with the layer
     page = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())["grain_target_check"]["90"]
-    assert page["ratio_spec_over_series_g"]["ER_eroded"] == pytest.approx(big["ER_eroded"] / small["ER_eroded"], rel=1e-12)
-    assert abs(big["energy_balance_rel"]) < 1e-3
+    assert page["ratio_spec_over_absorbing"]["ER_eroded"] == pytest.approx(big["ER_eroded"] / ab["ER_eroded"], rel=1e-12)
+    assert page["ratio_fixed_over_absorbing"]["ER_damaged"] == pytest.approx(fx["ER_damaged"] / ab["ER_damaged"], rel=1e-12)
+    # the layer takes energy, and the balance (kinetic + internal - work of constraints and layer) holds
+    assert ab["absorbed_energy_share"] > 1e-3 and fx["absorbed_energy_share"] == 0.0
+    assert abs(ab["energy_balance_rel"]) < 1e-3 and abs(big["energy_balance_rel"]) < 1e-3
+    assert ab["eroded_in_layer_share"] == 0.0
