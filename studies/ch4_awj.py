@@ -52,9 +52,10 @@ takes 160–200 s on 1 thread). Goal 3 h.
   30 / 45 / 60 / 90°, R_abr = 0.018–0.063 kg/s. Zeng–Kim's angle dependence follows with one
   constant: R_abr / R_ZK(C = 1) = 11.2 / 9.6 / 10.9 / 10.2, fitted C = 10.3 (90°/30° = 3.6).
   The fully damaged mass (D > 0.99) is 6.4 / 11.6 / 15.3 / 18.2 kg/kg, reaching 94–131 µm deep.
-* Resolution (absorbing, 90°): ER 5.58 / 4.92 / 6.11 at dx 5 / 2.5 / 1.25 µm (+24 % over the
-  last halving: not converged; the damaged mass 12.5 / 18.2 / 13.4 moves as much), so series
-  G's values carry about ±25 %. The earlier series on the fixed 300 × 150 µm target reached dx
+* Resolution (absorbing): at 90° ER 5.58 / 4.92 / 6.11 at dx 5 / 2.5 / 1.25 µm (+24 % over the
+  last halving; the damaged mass 12.5 / 18.2 / 13.4 moves as much), at 30° 0 / 1.37 / 1.92
+  (+40 %; damaged 1.4 / 6.4 / 5.7): not converged, so series G's values carry about ±25 % at
+  90° and ±40 % at 30°; the 90°/30° ratio is 3.6 at dx 2.5 µm and 3.2 at 1.25 µm. The earlier series on the fixed 300 × 150 µm target reached dx
   0.625 µm: 6.45 / 12.8 / 8.82 / 8.78 at 5 / 2.5 / 1.25 / 0.625 µm at 90°, 0 / 4.92 / 3.12 / 4.20
   at 30° (with the layer dx 0.625 µm is 630,000 particles, several hours a run here).
 * Boundary check (dx 2.5 µm; ER absorbing / fixed 300 × 150 µm / SPEC 2000 × 500 µm): 90°:
@@ -66,9 +67,10 @@ takes 160–200 s on 1 thread). Goal 3 h.
   2026-12-16, fixed faces at dx 1.25 µm, had C = 20.4: an overstatement by the reflections).
 * Absorbing-layer check (90°, dx 2.5 µm): L = 100 / 200 / 300 / 400 µm at strength ζ_max L / c
   = 30: ER 10.1 / 4.92 / 5.07 / 5.05 (the layer converges from 200 µm on, 2–3 %); at L = 200 µm,
-  strength 15 / 30 / 60: 4.01 / 4.92 / 7.43 (too steep a layer reflects at its gradient). ER
-  4.0–5.1 is the layer's own uncertainty; the damaged mass is 18.2–18.5 in every variant and the
-  layer takes 4.0–4.6 % of the grain's energy (none of the eroded particles lie in it).
+  strength 15 / 30 / 60: 4.01 / 4.92 / 7.43 (too steep a layer reflects at its gradient); an
+  inner target twice as deep (300 × 300 µm, ad hoc) gives 5.49. ER 4.0–5.5 is the layer's own
+  uncertainty; the damaged mass is 18.2–18.5 in every variant and the layer takes 4.0–4.6 % of
+  the grain's energy (none of the eroded particles lie in it).
 * ER counts the cracked and dilated zone (density 2 % down), an upper bound of what the jet
   removes; the mass lifted above the surface alone (ER detached) is 0.26 / 0.41 / 0.52 / 0.48
   kg/kg in series G and 1.07 at 90°, dx 1.25 µm: a lower bound, not converged. The eroded
