@@ -41,7 +41,7 @@ def layer_rates(x, inner_lo, inner_hi, thickness_m: float, wave_speed_m_s: float
     return zeta_max * np.minimum(d / thickness_m, 1.0) ** 2
 
 
-def longitudinal_wave_speed(rho_kg_m3: float, bulk_Pa: float, shear_Pa: float, dim: int = 3) -> float:
+def longitudinal_wave_speed(rho_kg_m3: float, bulk_Pa: float, shear_Pa: float) -> float:
     """c_L [m/s] of an elastic solid: sqrt((K + 4G/3) / rho) in 3D and plane strain; in 1D the
     bar speed of the SPH uniaxial-strain model is the same (lateral strain zero)."""
     if not (rho_kg_m3 > 0 and bulk_Pa > 0 and shear_Pa >= 0):

@@ -85,7 +85,8 @@ def add_target(sim, width_m: float, depth_m: float, dx: float, absorbing_layer_m
 
     if absorbing_layer_m < 0:
         raise ValueError(f"absorbing_layer_m = {absorbing_layer_m:g} m must be >= 0")
-    zr = sim.add_material(M.zirconia())
+    zmat = M.zirconia()
+    zr = sim.add_material(zmat)
     L = float(absorbing_layer_m)
     hw = 0.5 * width_m + L
     dep = depth_m + L
@@ -94,7 +95,7 @@ def add_target(sim, width_m: float, depth_m: float, dx: float, absorbing_layer_m
     fixed = ((xt[:, -1] < -dep + 2 * dx) | np.any(np.abs(xt[:, :-1]) > hw - 2 * dx, axis=1)).astype(np.int8)
     zeta = None
     if L > 0:
-        c = absorbing.longitudinal_wave_speed(5850.0, M.JH2_K1, 95.31e9)
+        c = absorbing.longitudinal_wave_speed(zmat.eos.rho0, zmat.eos.K1, zmat.strength.G)
         inner_lo = [-0.5 * width_m] * lateral + [-depth_m]
         inner_hi = [0.5 * width_m] * lateral + [np.inf]
         zeta = absorbing.layer_rates(xt, inner_lo, inner_hi, L, c,

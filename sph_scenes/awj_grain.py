@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
 from sph_scenes.awj import RHO_ABR, add_target, detached_mask, eroded_mask, pit_profile
 from tbcrun import Config, param
@@ -67,7 +68,7 @@ class GrainImpactConfig(Config):
     absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added outside the target's sides and "
                                      "bottom (0: the SPEC fixed faces reflect; see sph_ext.absorbing)", ge=0.0,
                                      record_default=False)
-    absorbing_strength: float = param(30.0, doc="zeta_max L / c of the absorbing layer", gt=0.0,
+    absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
                                       record_default=False)
 
 
@@ -143,8 +144,7 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
     m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
     m_dmg = float(mass[D > 0.99].sum())
-    # target particles in the absorbing layer (outside the nominal width x depth)
-    outside = (x0[:, -1] < -cfg.target_depth_m) | np.any(np.abs(x0[:, :-1]) > 0.5 * cfg.target_width_m, axis=1)
+    in_layer = np.array(s.damp[:nt]) > 0.0     # target particles of the absorbing layer
     cr = crater(x0, x1[:nt], info["z_surface"], dx, cfg.dim, 0.5 * cfg.grain_diameter_m)
     # the pit profile in the impact plane (3D: the two lattice rows next to y = 0)
     band = np.ones(nt, bool) if cfg.dim == 2 else np.abs(x0[:, 1]) < dx
@@ -178,7 +178,7 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
                             - float(np.sum(en["damping_work"])) - ke0) / ke0,
         absorbing_layer_m=cfg.absorbing_layer_m, absorbing_strength=cfg.absorbing_strength,
         absorbed_energy_share=-float(np.sum(en["damping_work"])) / ke0,
-        eroded_in_layer_share=float(mass[er & outside].sum()) / max(m_er, 1e-300),
+        eroded_in_layer_share=float(mass[er & in_layer].sum()) / max(m_er, 1e-300),
     )
     (outdir / "scene_metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

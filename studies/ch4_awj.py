@@ -217,8 +217,8 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
             if not math.isclose(dx, g.dx_m):
                 addg(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0))
     dx = cfg.grain_target_check_dx_m
+    w, d = cfg.spec_target_m
     for a in cfg.grain_target_check_angles_deg:
-        w, d = cfg.spec_target_m
         if not math.isclose(dx, g.dx_m):
             addg(_g(a, dx), replace(g, angle_deg=a, dx_m=dx, frames=0))
         addg(_g(a, dx) + "-fixed", replace(g, angle_deg=a, dx_m=dx, frames=0, absorbing_layer_m=0.0))
@@ -476,8 +476,8 @@ def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metri
             mdot = cfg.abrasive_flow_kg_per_s
             zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
             fits = {}
-            for col, key in ((1, "absorbing"), (2, "fixed"), (3, "spec_target")):
-                r_abr = np.array([row[col] for row in rows]) * mdot
+            for key in ("absorbing", "fixed", "spec_target"):
+                r_abr = np.array([out[f"{a:g}"][key]["ER_eroded"] for a in ang]) * mdot
                 fits[key] = fit_zeng_kim_efficiency(r_abr, zk) if np.any(zk > 0) and np.any(r_abr > 0) else float("nan")
             label = {"absorbing": "absorbing layer (series G's target)", "fixed": "the same target, fixed faces",
                      "spec_target": "SPEC target, fixed faces"}
@@ -487,22 +487,20 @@ def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metri
             out["C_fitted"] = fits
         metrics["grain_target_check"] = out
     base = _grain_at(grain_by, g, 90.0, dx)
-    bname = base.spec.name if base else _g(90.0, dx)
-    layer = sorted([o.metrics for o in target_runs if "-layer" in o.spec.name] + ([base.metrics] if base else []),
-                   key=lambda m: (m["absorbing_layer_m"], m.get("absorbing_strength", 0.0)))
-    layer = [m for m in layer if m["absorbing_layer_m"] > 0]
+    layer = [o for o in target_runs if "-layer" in o.spec.name] + ([base] if base else [])
+    layer = sorted((o for o in layer if o.metrics["absorbing_layer_m"] > 0),
+                   key=lambda o: (o.metrics["absorbing_layer_m"], o.metrics["absorbing_strength"]))
     if len(layer) > 1:
-        names = {id(o.metrics): o.spec.name for o in target_runs}
         page.table("Absorbing-layer check (90°, dx %g µm): thickness and strength" % (dx * 1e6),
                    ["run", "layer (µm)", "strength ζ_max L / c", "particles", "ER eroded", "ER damaged", "ER detached",
                     "energy absorbed (share)", "wall (s)"],
-                   [[names.get(id(m), bname), m["absorbing_layer_m"] * 1e6, m["absorbing_strength"],
-                     m["n_particles"], m["ER_eroded"],
-                     m["ER_damaged"], m["ER_detached"], m["absorbed_energy_share"], m["engine_wall_s"]] for m in layer],
+                   [[o.spec.name, m["absorbing_layer_m"] * 1e6, m["absorbing_strength"], m["n_particles"], m["ER_eroded"],
+                     m["ER_damaged"], m["ER_detached"], m["absorbed_energy_share"], m["engine_wall_s"]]
+                    for o, m in ((o, o.metrics) for o in layer)],
                    csv_name="grain_layer_check.csv")
-        er = [m["ER_eroded"] for m in layer if m["absorbing_layer_m"] >= g.absorbing_layer_m]
+        er = [o.metrics["ER_eroded"] for o in layer if o.metrics["absorbing_layer_m"] >= g.absorbing_layer_m]
         metrics["grain_layer_check"] = dict(ER_eroded_min=min(er), ER_eroded_max=max(er),
-                                            runs={names.get(id(m), bname): m["ER_eroded"] for m in layer})
+                                            runs={o.spec.name: o.metrics["ER_eroded"] for o in layer})
 
 
 def _grain_at(grain_by: dict, g: GrainImpactConfig, angle_deg: float, dx_m: float):
