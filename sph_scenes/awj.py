@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
 from tbcrun import Config, param
 
@@ -59,6 +60,11 @@ class AWJConfig(Config):
     record_every: int = param(20, doc="steps between history rows", ge=1)
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
+    absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added outside the target's sides and "
+                                     "bottom (0: the SPEC fixed faces reflect; see sph_ext.absorbing)", ge=0.0,
+                                     record_default=False)
+    absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
+                                      record_default=False)
 
 
 def volume_fraction(wt_percent: float) -> float:
@@ -112,7 +118,7 @@ def build(cfg: AWJConfig):
 
     dx = cfg.dx_m
     sim = sx.Simulation(2, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
-    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx)
+    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx, cfg.absorbing_layer_m, cfg.absorbing_strength)
     wat = sim.add_material(M.material(M.mie_gruneisen_eos(**M.WATER_MG), M.newtonian(1e-3), p_min=0.0))
     abr = sim.add_material(M.alumina("elastic"))
     a = math.radians(cfg.angle_deg)
@@ -197,6 +203,7 @@ def run(cfg: AWJConfig, outdir, progress=None) -> dict:
              + cfg.jet_length_m) / v + cfg.t_after_s
     ever = np.zeros(nt, bool)
     mass = np.array(s.mass[:nt])
+    in_layer = np.array(s.damp[:nt]) > 0.0     # target particles of the absorbing layer (none without one)
 
     def record():
         nonlocal ever
@@ -249,6 +256,9 @@ def run(cfg: AWJConfig, outdir, progress=None) -> dict:
         energy_balance_rel=(total - float(np.sum(en["constraint_work"])) - float(np.sum(en["damping_work"])) - ke0) / ke0,
         jet_arrival_s=t_arrival, jet_first_interaction_s=t_interact, first_erosion_s=float(H["time_s"][on[0]]) if on.size else None,
         water_volume_fraction=volume_fraction(cfg.abrasive_wt_percent),
+        absorbing_layer_m=cfg.absorbing_layer_m, absorbing_strength=cfg.absorbing_strength,
+        absorbed_energy_J_per_m=max(-float(np.sum(en["damping_work"])), 0.0),
+        eroded_in_layer_share=float(mass[er & in_layer].sum() / max(mass[er].sum(), 1e-300)) if er.any() else 0.0,
     )
     (outdir / "scene_metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

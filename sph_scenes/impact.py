@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
 from tbcrun import Config, param
 
@@ -58,6 +59,11 @@ class ImpactConfig(Config):
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
     cfl: float = param(0.3, doc="CFL number", gt=0.0, le=1.0)
+    absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added below the block and at its sides "
+                                     "(0: the SPEC block with its fixed bottom; see sph_ext.absorbing)", ge=0.0,
+                                     record_default=False)
+    absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
+                                      record_default=False)
 
 
 def sphere_mass(cfg: ImpactConfig) -> float:
@@ -79,14 +85,22 @@ def build(cfg: ImpactConfig):
     sup = sim.add_material(M.alumina("elastic"))
     ball = sim.add_material(M.alumina("elastic"))
     hw = 0.5 * cfg.width_m
-    lo = [-hw] * (d - 1) + [-cfg.depth_m]
-    hi = [hw] * (d - 1) + [0.0]
+    L = cfg.absorbing_layer_m
+    lo = [-hw - L] * (d - 1) + [-cfg.depth_m - L]
+    hi = [hw + L] * (d - 1) + [0.0]
     xb = sx.lattice(lo, hi, dx)
     z = xb[:, -1]
-    fixed = (z < -cfg.depth_m + 2.0 * dx).astype(np.int8)
+    fixed = (z < -cfg.depth_m - L + 2.0 * dx).astype(np.int8)
     in_top = z > -cfg.jh2_layer_m
-    s_top = sim.add_block(xb[in_top], top, dx, body=0, fixed=fixed[in_top])
-    s_sup = sim.add_block(xb[~in_top], sup, dx, body=0, fixed=fixed[~in_top])
+    zeta = np.zeros(len(xb))
+    if L > 0:   # a coating on a thick substrate: the waves leaving the SPEC block are damped, not reflected
+        from sph_ext import absorbing
+        c = absorbing.longitudinal_wave_speed(M.ALUMINA_MG["rho0"], M.ALUMINA_MG["rho0"] * M.ALUMINA_MG["C"] ** 2,
+                                              G_ALUMINA)
+        zeta = absorbing.layer_rates(xb, [-hw] * (d - 1) + [-cfg.depth_m], [hw] * (d - 1) + [np.inf], L, c,
+                                     cfg.absorbing_strength)
+    s_top = sim.add_block(xb[in_top], top, dx, body=0, fixed=fixed[in_top], damping=zeta[in_top] if L > 0 else None)
+    s_sup = sim.add_block(xb[~in_top], sup, dx, body=0, fixed=fixed[~in_top], damping=zeta[~in_top] if L > 0 else None)
     R = 0.5 * cfg.sphere_diameter_m
     gap = cfg.gap_m if cfg.gap_m > 0 else dx
     z_top = float(z.max()) + 0.5 * dx   # lattice surface
@@ -213,6 +227,7 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
     # balance: sum of kinetic + internal of both bodies minus external (constraint) work = KE0
     total = sum(float(en[k][b]) for k in ("kinetic", "internal") for b in range(2))
     ext_work = float(sum(en["constraint_work"]))
+    damp_work = float(sum(en["damping_work"]))   # absorbing layer (<= 0; 0 without one)
     mom = np.array([np.sum(s.mass * np.array(s.v)[:, 0]), np.sum(s.mass * np.array(s.v)[:, -1])])
     contact_t0, contact_t1 = contact_interval(H["time_s"], H["sphere_vz_m_per_s"] * m_ball)
     snap = best["snap"]
@@ -242,7 +257,8 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
         plastic_work_coating_J=float(en["plastic_work"][0]),
         internal_coating_max_J=float(H["internal_coating_J"].max()),
         constraint_work_J=ext_work, energy_total_final_J=total,
-        energy_balance_rel=(total - ext_work - ke0) / ke0,
+        energy_balance_rel=(total - ext_work - damp_work - ke0) / ke0,
+        absorbing_layer_m=cfg.absorbing_layer_m, absorbed_energy_J=max(-damp_work, 0.0),
         energy_drift=float(s.energy_drift),
         momentum_final_kg_m_per_s=mom.tolist(), momentum_initial_kg_m_per_s=p0.tolist(),
         sphere_flattening_max=float(1.0 - H["sphere_extent_z_m"].min() / H["sphere_extent_z_m"][0]),

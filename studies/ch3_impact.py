@@ -11,6 +11,20 @@ alumina, see ENGINES.md), support below it SPH MG + elastic in the same body (th
 100 µm of finite elements), bottom fixed; see :mod:`sph_scenes.impact`. Physical seconds.
 The main matrix is 2D plane strain (a cylinder of 60 µm diameter per unit depth): energies
 are then J per metre of depth.
+
+Boundary check (``boundary_check_layers_m``): SPEC §4 fixes the bottom of the 125 µm block, so
+the compressive wave comes back within the contact (c_L ≈ 11 km/s, 23 ns down and back). The
+same normal 200 m/s impact with an absorbing layer (:mod:`sph_ext.absorbing`) of 125 and 250 µm
+added below and beside the block, measured 2026-12-17 at dx 2.5 µm (fixed / 125 µm / 250 µm):
+crater depth 4.97 / 4.75 / 4.74 µm (−4.5 %, the same for both layers to 0.2 %), crater area
+77.6 / 73.7 / 73.3 µm² (−5.5 %), width 32.3 / 31.8 / 31.7 µm, peak penetration 3.09 / 3.16 /
+3.21 µm. So the SPEC outputs (crater depth and area) carry about 5 % from the fixed bottom.
+Not so the damage and the rebound: the fully damaged share of the JH-2 layer falls from 0.37 to
+0.22 / 0.17 and the rebound V_z rises from 5.1 to 13.1 / 16.5 m/s, still moving between the two
+layers. So the waves the fixed bottom sends back damage the JH-2 layer (the check does not
+separate by which path), and those two outputs describe the SPEC block, not a coating on a
+thick substrate. The layers take 3.4 / 4.0 % of the sphere's kinetic energy; the energy balance
+closes to 3e-5.
 """
 from __future__ import annotations
 
@@ -43,6 +57,12 @@ class ImpactStudyConfig(Config):
     hertz: bool = param(True, doc="run the 3D elastic low-speed impact against Hertz")
     hertz_speed_m_per_s: float = param(20.0, unit="m/s", doc="speed of the elastic Hertz check", gt=0.0)
     hertz_dx_m: float = param(5e-6, unit="m", doc="dx of the Hertz check", gt=0.0)
+    # the boundary check: the SPEC block's fixed bottom against an absorbing layer below and beside it
+    boundary_check_layers_m: tuple[float, ...] = param((125e-6, 250e-6), unit="m",
+                                                       doc="absorbing-layer thicknesses of the boundary check "
+                                                           "(normal incidence at boundary_check_speed_m_per_s; "
+                                                           "empty: no check)", gt=0.0)
+    boundary_check_speed_m_per_s: float = param(200.0, unit="m/s", doc="speed of the boundary check", gt=0.0)
 
 
 def _vel(speed, angle_deg):
@@ -83,7 +103,16 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
                                     vx_m_per_s=0.0, vz_m_per_s=cfg.hertz_speed_m_per_s,
                                     gap_m=0.05 * cfg.hertz_dx_m, t_contact_window_s=200e-9,
                                     record_every=4, frames=3), cost=5.0))
+    for L in cfg.boundary_check_layers_m:
+        runs.append(RunSpec(_layer_name(cfg, L),
+                            replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=cfg.boundary_check_speed_m_per_s, frames=0,
+                                    absorbing_layer_m=L),
+                            cost=(1.0 + 2.0 * L / cfg.scene.width_m) * (1.0 + L / cfg.scene.depth_m)))
     return runs
+
+
+def _layer_name(cfg: ImpactStudyConfig, L: float) -> str:
+    return f"v{cfg.boundary_check_speed_m_per_s:g}-a0-layer{L * 1e6:g}um"
 
 
 def execute(run_cfg: ImpactConfig, ctx) -> dict:
@@ -116,11 +145,12 @@ def fit_line(x, y):
 
 
 def _groups(outcomes):
-    main = [o for o in outcomes if o.spec.name.startswith(("v", "vz"))]
+    layer = [o for o in outcomes if "-layer" in o.spec.name]
+    main = [o for o in outcomes if o.spec.name.startswith(("v", "vz")) and "-layer" not in o.spec.name]
     res = [o for o in outcomes if o.spec.name.startswith("res-")]
     ref = {o.spec.config.dim: o for o in outcomes if o.spec.name.startswith("ref")}
     hz = [o for o in outcomes if o.spec.name.startswith("hertz")]
-    return main, res, ref, hz
+    return main, res, ref, hz, layer
 
 
 def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
@@ -129,7 +159,7 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    main, res, ref, hz = _groups(outcomes)
+    main, res, ref, hz, layer = _groups(outcomes)
     unit_e = "J/m" if cfg.scene.dim == 2 else "J"
     page.text(f"Main matrix: {cfg.scene.dim}D, dx = {cfg.scene.dx_m * 1e6:g} µm, block "
               f"{cfg.scene.width_m * 1e6:g} × {cfg.scene.depth_m * 1e6:g} µm (JH-2 top "
@@ -281,8 +311,51 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
                      ref_h["contact_time_s"] * 1e9],
                     ["peak overlap (µm)", o.metrics["peak_penetration_m"] * 1e6, ref_h["max_overlap_m"] * 1e6],
                     ["rebound speed / impact speed", o.metrics["rebound_vz_m_per_s"] / o.metrics["vz_m_per_s"], 1.0]])
+    if layer:
+        metrics["boundary_check"] = _boundary_report(cfg, main, layer, page)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
+
+
+_BOUNDARY_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"), ("crater_width_m", "crater width", 1e6, "µm"),
+                  ("crater_area_m2", "crater area", 1e12, "µm²"),
+                  ("peak_penetration_m", "peak penetration", 1e6, "µm"),
+                  ("rebound_vz_m_per_s", "rebound V_z", 1.0, "m/s"),
+                  ("damaged_fraction_top", "damaged fraction of the JH-2 layer", 1.0, "-"))
+
+
+def _boundary_report(cfg: ImpactStudyConfig, main, layer, page) -> dict:
+    """The SPEC block (fixed bottom, free sides) against the same block with an absorbing layer below
+    and beside it (a coating on a substrate thick enough that nothing returns within the window)."""
+    ref = next((o for o in main if o.spec.name == f"v{cfg.boundary_check_speed_m_per_s:g}-a0"), None)
+    layer = sorted(layer, key=lambda o: o.spec.config.absorbing_layer_m)
+    rows, out = [], dict(reference=ref.spec.name if ref else None, layers={})
+    for o in ([ref] if ref else []) + layer:
+        m = o.metrics
+        ke0 = m["kinetic_energy_0_J"]
+        L = o.spec.config.absorbing_layer_m
+        rows.append([o.spec.name, "SPEC: fixed bottom" if L == 0 else f"absorbing {L * 1e6:g} µm", m["n_particles"]]
+                    + [m[k] * f for k, _, f, _ in _BOUNDARY_KEYS]
+                    + [m["internal_coating_final_J"] / ke0, m.get("absorbed_energy_J", 0.0) / ke0,
+                       m["energy_balance_rel"], m["engine_wall_s"]])
+        if L > 0:
+            rec = {k: m[k] for k, *_ in _BOUNDARY_KEYS}
+            rec["absorbed_over_ke0"] = m.get("absorbed_energy_J", 0.0) / ke0
+            if ref:
+                rec["change_vs_fixed"] = {k: (m[k] - ref.metrics[k]) / ref.metrics[k] if ref.metrics[k] else None
+                                          for k, *_ in _BOUNDARY_KEYS}
+            out["layers"][f"{L * 1e6:g}um"] = rec
+    page.heading("Boundary check: the fixed bottom against an absorbing substrate")
+    page.text("SPEC §4 fixes the bottom of the 125 µm block, so the compressive wave (c_L ≈ 11 km/s: 23 ns "
+              "down and back) returns several times within the contact. A coating on a thick substrate sends "
+              "it on. The check runs the same impact with an absorbing layer (sph_ext.absorbing, strength "
+              f"{cfg.scene.absorbing_strength:g}) added below the block and at its sides; the block itself, "
+              "the JH-2 layer and the sphere are unchanged.")
+    page.table(f"Normal impact at {cfg.boundary_check_speed_m_per_s:g} m/s, dx {cfg.scene.dx_m * 1e6:g} µm",
+               ["run", "boundary", "particles"] + [f"{t} ({u})" for _, t, _, u in _BOUNDARY_KEYS]
+               + ["coating internal / KE0", "absorbed / KE0", "energy balance error", "wall (s)"],
+               rows, csv_name="boundary_check.csv")
+    return out
 
 
 STUDY = Study(
@@ -296,6 +369,6 @@ STUDY = Study(
                      "t_contact_window_s": 100e-9},
            "resolution_dx_m": (10e-6, 5e-6, 2.5e-6),
            "ref3d_width_m": 120e-6, "ref3d_depth_m": 45e-6, "ref3d_dx_m": 7.5e-6,
-           "hertz_dx_m": 7.5e-6},
+           "hertz_dx_m": 7.5e-6, "boundary_check_layers_m": (100e-6,)},
     description=__doc__,
 )

@@ -161,6 +161,13 @@ class AWJStudyConfig(Config):
                                                           doc="layer strengths zeta_max L / c of the layer check")
     spec_target_m: tuple[float, float] = param((2000e-6, 500e-6), unit="m", doc="SPEC §5 target width and depth",
                                                gt=0.0)
+    # the jet's boundary check: the water-only jet on the scene's target with fixed faces against the same
+    # target with an absorbing layer outside its sides and bottom (at dx 5 µm about twice the particles)
+    jet_layer_check_angles_deg: tuple[float, ...] = param((90.0,), unit="deg", gt=0.0, le=90.0,
+                                                          doc="angles of the jet boundary check, water only "
+                                                              "(empty: none)")
+    jet_layer_check_m: float = param(250e-6, unit="m", doc="absorbing-layer thickness of the jet boundary check",
+                                     gt=0.0)
 
 
 def _n(wt, a):
@@ -193,6 +200,13 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
         add(_n(1.0, a), replace(cfg.scene, abrasive_wt_percent=1.0, angle_deg=a))
         if cfg.water_only:
             add(_n(0.0, a), replace(cfg.scene, abrasive_wt_percent=0.0, angle_deg=a, frames=0))
+    for a in cfg.jet_layer_check_angles_deg:
+        L = cfg.jet_layer_check_m
+        sc = cfg.scene
+        add(_n(0.0, a), replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0))
+        add(_n(0.0, a) + f"-layer{L * 1e6:g}um", replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0,
+                                                         absorbing_layer_m=L),
+            cost=(1.0 + 2.0 * L / sc.target_width_m) * (1.0 + L / sc.target_depth_m))
     for dx in cfg.resolution_dx_m:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
@@ -271,10 +285,13 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     from sph_scenes.awj import pit_profile
 
     pair_runs = [o for o in outcomes if o.spec.name.startswith("pair")]
-    target_runs = [o for o in outcomes if o.spec.name.endswith(("-spec-target", "-fixed")) or "-layer" in o.spec.name]
+    target_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)
+                   and (o.spec.name.endswith(("-spec-target", "-fixed")) or "-layer" in o.spec.name)]
     grain_runs = [o for o in outcomes if isinstance(o.spec.config, GrainImpactConfig)
                   and o not in pair_runs and o not in target_runs]
-    outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)]
+    jet_layer_runs = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig)
+                      and o.spec.config.absorbing_layer_m > 0]
+    outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig) and o not in jet_layer_runs]
     by = {o.spec.name: o for o in outcomes}
     sc = cfg.scene
     for o in outcomes:   # the pit from the saved final state (2-dx bins), same rule as the scene
@@ -426,9 +443,49 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         _grain_pair_report(cfg, pair_runs, page, metrics)
     if target_runs:
         _grain_target_report(cfg, target_runs, {o.spec.name: o for o in grain_runs}, page, metrics)
+    if jet_layer_runs:
+        _jet_layer_report(cfg, jet_layer_runs, by, page, metrics)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
-                            for o in outcomes + grain_runs + pair_runs + target_runs}
+                            for o in outcomes + grain_runs + pair_runs + target_runs + jet_layer_runs}
+
+
+def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> None:
+    """The jet's boundary check: the water-only jet on the fixed-face target against the same target
+    with an absorbing layer outside its sides and bottom."""
+    rows, out = [], {}
+    for o in sorted(layer_runs, key=lambda o: o.spec.config.angle_deg):
+        ref = by.get(o.spec.name.split("-layer")[0])
+        for r in ([ref] if ref else []) + [o]:
+            m = r.metrics
+            L = r.spec.config.absorbing_layer_m
+            rows.append([r.spec.name, "fixed faces" if L == 0 else f"absorbing {L * 1e6:g} µm", m["angle_deg"],
+                         m["n_particles"], m["eroded_mass_kg_per_m"], m["eroded_mass_cumulative_kg_per_m"],
+                         m["damaged_mass_kg_per_m"], m["pit_depth_m"] * 1e6, m["pit_width_m"] * 1e6,
+                         m.get("eroded_in_layer_share", 0.0),
+                         m.get("absorbed_energy_J_per_m", 0.0) / m["kinetic_energy_0_J_per_m"],
+                         m["energy_balance_rel"], r.wall_time_s])
+        if ref:
+            a, b = ref.metrics, o.metrics
+            out[f"{o.spec.config.angle_deg:g}deg"] = dict(
+                layer_m=o.spec.config.absorbing_layer_m,
+                eroded_fixed_kg_per_m=a["eroded_mass_kg_per_m"], eroded_absorbing_kg_per_m=b["eroded_mass_kg_per_m"],
+                eroded_ratio_absorbing_over_fixed=b["eroded_mass_kg_per_m"] / a["eroded_mass_kg_per_m"]
+                if a["eroded_mass_kg_per_m"] > 0 else None,
+                damaged_ratio_absorbing_over_fixed=b["damaged_mass_kg_per_m"] / a["damaged_mass_kg_per_m"]
+                if a["damaged_mass_kg_per_m"] > 0 else None,
+                eroded_in_layer_share=b.get("eroded_in_layer_share", 0.0))
+    page.heading("Jet boundary check: fixed faces against an absorbing layer (water only)")
+    page.text("The jet scene's target has fixed sides and bottom, as SPEC §5 states. Series G showed that the "
+              "waves those faces reflect open damaged material that the density-drop rule then counts as "
+              "eroded. This check runs the water-only jet on the same target with an absorbing layer "
+              "(sph_ext.absorbing) added outside its sides and bottom. The pit profile is taken over the inner "
+              "target in both cases.")
+    page.table("Water-only jet, fixed faces against an absorbing layer",
+               ["run", "boundary", "angle (deg)", "particles", "eroded (kg/m)", "eroded, cumulative (kg/m)",
+                "damaged D>0.99 (kg/m)", "pit depth (µm)", "pit width (µm)", "eroded share in the layer",
+                "absorbed / KE0", "energy balance error", "wall (s)"], rows, csv_name="jet_layer_check.csv")
+    metrics["jet_layer_check"] = out
 
 
 def _grain_target_report(cfg: AWJStudyConfig, target_runs, grain_by, page, metrics) -> None:
@@ -719,6 +776,6 @@ STUDY = Study(
            "grain_resolution_dx_m": (5e-6,),
            "grain_pair": {"target_width_m": 100e-6, "target_depth_m": 50e-6, "t_window_s": 300e-9},
            "grain_pair_angles_deg": (90.0,), "grain_target_check_angles_deg": (),
-           "grain_layer_check_thickness_m": (), "grain_layer_check_strength": ()},
+           "grain_layer_check_thickness_m": (), "grain_layer_check_strength": (), "jet_layer_check_m": 100e-6},
     description=__doc__,
 )

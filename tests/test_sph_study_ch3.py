@@ -24,7 +24,7 @@ def outcomes(tmp_path_factory):
 
 def test_all_runs_finish_and_report(outcomes):
     root, out = outcomes
-    assert set(out) == {"v100-a0", "v200-a0", "v300-a0", "vz259.8-vx0", "hertz3d-v20"}
+    assert set(out) == {"v100-a0", "v200-a0", "v300-a0", "vz259.8-vx0", "hertz3d-v20", "v200-a0-layer100um"}
     assert all(o.ok for o in out.values()), {k: o.error for k, o in out.items()}
     page = root / "rep" / "ch3"
     for f in ("index.html", "depth_energy_vs_vz.png", "energy_histories.png", "von_mises.png", "impact_runs.csv"):
@@ -41,7 +41,8 @@ def test_energy_balance_sphere_plus_coating(outcomes):
         assert m["kinetic_energy_0_J"] == pytest.approx(ke0, rel=1e-12)
         total = (m["kinetic_sphere_final_J"] + m["internal_sphere_final_J"] + m["kinetic_coating_final_J"]
                  + m["internal_coating_final_J"])
-        assert total - m["constraint_work_J"] == pytest.approx(ke0, rel=1e-3), name
+        # with an absorbing layer its (negative) work joins the balance
+        assert total - m["constraint_work_J"] + m["absorbed_energy_J"] == pytest.approx(ke0, rel=1e-3), name
         # the lattice sphere's mass is within 5 % of the exact disc / sphere mass
         assert m["sphere_mass_kg"] == pytest.approx(m["sphere_mass_exact_kg"], rel=0.06)
 
@@ -82,3 +83,24 @@ def test_elastic_impact_against_hertz(outcomes):
     # nearly elastic: the sphere keeps at least 80 % of its kinetic energy
     assert o.metrics["kinetic_sphere_final_J"] > 0.8 * o.metrics["kinetic_energy_0_J"]
     assert math.isfinite(o.metrics["vm_max_sphere_Pa"])
+
+
+def test_boundary_check_against_the_fixed_bottom(outcomes):
+    """The boundary check (quick: a 100 µm absorbing layer below and beside the 300 x 100 µm block):
+    the particle count follows from the geometry, only the layer run absorbs energy, the sphere is
+    the same, and the page's changes are the runs' own."""
+    import json
+
+    root, out = outcomes
+    fx, ab = out["v200-a0"].metrics, out["v200-a0-layer100um"].metrics
+    assert fx["absorbed_energy_J"] == 0.0 and ab["absorbed_energy_J"] > 1e-3 * ab["kinetic_energy_0_J"]
+    assert ab["absorbing_layer_m"] == 100e-6 and fx["absorbing_layer_m"] == 0.0
+    # 500 x 200 µm against 300 x 100 µm at dx 5 µm; the same sphere
+    assert ab["n_particles"] - fx["n_particles"] == 100 * 40 - 60 * 20
+    assert ab["n_sphere"] == fx["n_sphere"] and ab["kinetic_energy_0_J"] == fx["kinetic_energy_0_J"]
+    page = json.loads((root / "rep" / "ch3" / "metrics.json").read_text())["boundary_check"]
+    rec = page["layers"]["100um"]
+    assert page["reference"] == "v200-a0"
+    assert rec["change_vs_fixed"]["crater_depth_m"] == pytest.approx(
+        ab["crater_depth_m"] / fx["crater_depth_m"] - 1.0, rel=1e-12)
+    assert (root / "rep" / "ch3" / "boundary_check.csv").stat().st_size > 100

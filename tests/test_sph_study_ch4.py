@@ -26,9 +26,10 @@ def outcomes(tmp_path_factory):
     # series A (30 deg) is part of every design; keep the test small: the two 90 deg jet runs,
     # the 90 deg grain of series G, the 2D/3D grain pair and the boundary check only
     specs = [s for s in STUDY.design(cfg) if s.name.endswith("a90") or s.name == "grain90deg"
-             or s.name.startswith("pair") or s.name.startswith("grain90deg-dx2.5um")]
+             or s.name.startswith("pair") or s.name.startswith("grain90deg-dx2.5um") or s.name.startswith("w0-a90-layer")]
     assert {s.name for s in specs} == {"w1-a90", "w0-a90", "grain90deg", "pair3d-grain90deg", "pair2d-grain90deg",
-                                       "grain90deg-dx2.5um-fixed", "grain90deg-dx2.5um-spec-target"}
+                                       "grain90deg-dx2.5um-fixed", "grain90deg-dx2.5um-spec-target",
+                                       "w0-a90-layer100um"}
     study = dataclasses.replace(STUDY, design=lambda c: specs)
     out = run_study(study, cfg, results_root=root / "res", reports_root=root / "rep",
                     executor="processes", workers=2, stream=io.StringIO())
@@ -158,3 +159,21 @@ def test_boundary_check_divides_the_three_targets(outcomes):
     assert ab["absorbed_energy_share"] > 1e-3 and fx["absorbed_energy_share"] == 0.0
     assert abs(ab["energy_balance_rel"]) < 1e-3 and abs(big["energy_balance_rel"]) < 1e-3
     assert ab["eroded_in_layer_share"] == 0.0
+
+
+def test_jet_boundary_check(outcomes):
+    """The water-only jet on the fixed-face target against the same target with an absorbing layer
+    (quick: 100 µm outside the 500 x 100 µm target at dx 10 µm): the particle count follows from the
+    geometry, the same water is shot, the layer books its work and the balance holds, and the page's
+    ratio is the runs' own."""
+    root, out = outcomes
+    fx, ab = out["w0-a90"].metrics, out["w0-a90-layer100um"].metrics
+    assert ab["n_particles"] - fx["n_particles"] == 70 * 20 - 50 * 10
+    assert ab["water_mass_kg_per_m"] == fx["water_mass_kg_per_m"]
+    assert fx["absorbed_energy_J_per_m"] == 0.0 and ab["absorbed_energy_J_per_m"] > 0.0
+    assert abs(ab["energy_balance_rel"]) < 1e-3 and abs(fx["energy_balance_rel"]) < 1e-3
+    page = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())["jet_layer_check"]["90deg"]
+    if fx["eroded_mass_kg_per_m"] > 0:
+        assert page["eroded_ratio_absorbing_over_fixed"] == pytest.approx(
+            ab["eroded_mass_kg_per_m"] / fx["eroded_mass_kg_per_m"], rel=1e-12)
+    assert (root / "rep" / "ch4" / "jet_layer_check.csv").stat().st_size > 100
