@@ -12,6 +12,8 @@ Model (stated reductions and choices):
   polynomial EOS K1 130.95 GPa + JH-2 strength), width × depth (SPEC 2000 × 500 µm; smaller by
   default), all faces fixed but the top (two particle rows/columns). Water, abrasive and
   coating are separate bodies: only compressive pressure and artificial viscosity act across.
+  ``absorbing_layer_m`` = L > 0 (the ch4 boundary check) adds an absorbing layer of L outside
+  the target's sides and bottom (:func:`add_target`); the pit is still taken over the inner target.
 * Eroded (SPEC): coating particles that left the coating — density below the initial one
   (by more than ``eroded_density_drop``: cracked-open, fragmented material) or detached
   (moved above the original surface by more than dx/2). Reported as the instantaneous
@@ -257,7 +259,7 @@ def run(cfg: AWJConfig, outdir, progress=None) -> dict:
         jet_arrival_s=t_arrival, jet_first_interaction_s=t_interact, first_erosion_s=float(H["time_s"][on[0]]) if on.size else None,
         water_volume_fraction=volume_fraction(cfg.abrasive_wt_percent),
         absorbing_layer_m=cfg.absorbing_layer_m, absorbing_strength=cfg.absorbing_strength,
-        absorbed_energy_J_per_m=max(-float(np.sum(en["damping_work"])), 0.0),
+        absorbed_energy_J_per_m=max(0.0, -float(np.sum(en["damping_work"]))),
         eroded_in_layer_share=float(mass[er & in_layer].sum() / max(mass[er].sum(), 1e-300)) if er.any() else 0.0,
     )
     (outdir / "scene_metrics.json").write_text(json.dumps(metrics, indent=1, default=float))

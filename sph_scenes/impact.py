@@ -10,6 +10,10 @@ Model (stated reductions):
   body, perfectly bonded to the JH-2 layer; the bottom two particle rows are fixed.
   The contact lasts ~50 ns; the stress wave crosses 125 µm in 14 ns, so a fixed bottom
   reflects within the window, as in the source model.
+* ``absorbing_layer_m`` = L > 0 (a check, not the SPEC model): the block grows by L at its sides
+  and bottom and that band damps the outgoing waves (:mod:`sph_ext.absorbing`, c the alumina
+  longitudinal speed from the Mie–Grüneisen C and G, ``absorbing_strength`` = ζ_max L / c): a
+  coating on a substrate thick enough that nothing returns within the window.
 * Sphere–coating interface: different bodies, so only compressive pressure and artificial
   viscosity act across it (no adhesion, frictionless).
 * 2D is plane strain (a cylinder, not a sphere): the reduction is measured against 3D by the
@@ -258,7 +262,7 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
         internal_coating_max_J=float(H["internal_coating_J"].max()),
         constraint_work_J=ext_work, energy_total_final_J=total,
         energy_balance_rel=(total - ext_work - damp_work - ke0) / ke0,
-        absorbing_layer_m=cfg.absorbing_layer_m, absorbed_energy_J=max(-damp_work, 0.0),
+        absorbing_layer_m=cfg.absorbing_layer_m, absorbed_energy_J=max(0.0, -damp_work),
         energy_drift=float(s.energy_drift),
         momentum_final_kg_m_per_s=mom.tolist(), momentum_initial_kg_m_per_s=p0.tolist(),
         sphere_flattening_max=float(1.0 - H["sphere_extent_z_m"].min() / H["sphere_extent_z_m"][0]),

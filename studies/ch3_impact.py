@@ -336,7 +336,7 @@ def _boundary_report(cfg: ImpactStudyConfig, main, layer, page) -> dict:
         L = o.spec.config.absorbing_layer_m
         rows.append([o.spec.name, "SPEC: fixed bottom" if L == 0 else f"absorbing {L * 1e6:g} µm", m["n_particles"]]
                     + [m[k] * f for k, _, f, _ in _BOUNDARY_KEYS]
-                    + [m["internal_coating_final_J"] / ke0, m.get("absorbed_energy_J", 0.0) / ke0,
+                    + [m["internal_coating_final_J"] / ke0, max(0.0, m.get("absorbed_energy_J", 0.0)) / ke0,
                        m["energy_balance_rel"], m["engine_wall_s"]])
         if L > 0:
             rec = {k: m[k] for k, *_ in _BOUNDARY_KEYS}

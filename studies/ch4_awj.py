@@ -99,6 +99,19 @@ takes 160–200 s on 1 thread). Goal 3 h.
   the pit being 2–3 particle spacings deep at every resolution: the eroded criterion marks the
   surface layer the water hammer damages, one or two particles thick. The water share is an
   upper bound that falls with dx.
+* Jet boundary check (``jet_layer_check_*``: 90°, water only and 1 wt %, dx 5 µm, measured
+  2026-12-17): the scene's fixed-face 1000 × 250 µm target against the same target with a 250 µm
+  absorbing layer outside its sides and bottom (fixed / absorbing). The eroded mass at the end,
+  which the rates and the water share use: water only 1.96e-5 / 2.12e-5 kg/m (+8 %), 1 wt %
+  2.19e-5 / 2.24e-5 kg/m (+2 %); the water's share 0.89 / 0.95. So the jet's eroded mass and the
+  water share carry no reflection bias (unlike series G's grain), and the pit is the same (9.9–
+  10.0 µm deep, 440–500 µm wide). What the fixed faces do inflate is the transient and the
+  damage: the cumulative ("ever eroded") mass is 7.2e-5 / 3.3e-5 kg/m (water) and 7.5e-5 /
+  3.3e-5 (1 wt %), 2.2×, most of it within the first microsecond; the fully damaged mass is
+  2.06e-4 / 4.86e-5 and 1.92e-4 / 5.12e-5 kg/m, about 4×. The jet runs' damaged mass describes
+  the fixed block, not a coating on a substrate. The layer takes 0.26–0.27 % of the jet's
+  energy, and no eroded particle lies in it. Wall time on one thread each (two jobs on the 2
+  cores): 460 / 837 s (water), 590 / 1149 s (1 wt %); 41,200 particles with the layer.
 """
 from __future__ import annotations
 
@@ -164,10 +177,12 @@ class AWJStudyConfig(Config):
     # the jet's boundary check: the water-only jet on the scene's target with fixed faces against the same
     # target with an absorbing layer outside its sides and bottom (at dx 5 µm about twice the particles)
     jet_layer_check_angles_deg: tuple[float, ...] = param((90.0,), unit="deg", gt=0.0, le=90.0,
-                                                          doc="angles of the jet boundary check, water only "
-                                                              "(empty: none)")
+                                                          doc="angles of the jet boundary check (empty: none)")
     jet_layer_check_m: float = param(250e-6, unit="m", doc="absorbing-layer thickness of the jet boundary check",
                                      gt=0.0)
+    jet_layer_check_wt_percent: tuple[float, ...] = param((0.0, 1.0), unit="%", ge=0.0, lt=100.0,
+                                                          doc="abrasive fractions of the jet boundary check "
+                                                              "(0: water only)")
 
 
 def _n(wt, a):
@@ -203,10 +218,12 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
     for a in cfg.jet_layer_check_angles_deg:
         L = cfg.jet_layer_check_m
         sc = cfg.scene
-        add(_n(0.0, a), replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0))
-        add(_n(0.0, a) + f"-layer{L * 1e6:g}um", replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0,
-                                                         absorbing_layer_m=L),
-            cost=(1.0 + 2.0 * L / sc.target_width_m) * (1.0 + L / sc.target_depth_m))
+        for wt in cfg.jet_layer_check_wt_percent:
+            add(_n(wt, a), replace(sc, abrasive_wt_percent=wt, angle_deg=a) if wt > 0
+                else replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0))
+            add(_n(wt, a) + f"-layer{L * 1e6:g}um", replace(sc, abrasive_wt_percent=wt, angle_deg=a, frames=0,
+                                                            absorbing_layer_m=L),
+                cost=(1.0 + 2.0 * L / sc.target_width_m) * (1.0 + L / sc.target_depth_m))
     for dx in cfg.resolution_dx_m:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
@@ -463,11 +480,11 @@ def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> Non
                          m["n_particles"], m["eroded_mass_kg_per_m"], m["eroded_mass_cumulative_kg_per_m"],
                          m["damaged_mass_kg_per_m"], m["pit_depth_m"] * 1e6, m["pit_width_m"] * 1e6,
                          m.get("eroded_in_layer_share", 0.0),
-                         m.get("absorbed_energy_J_per_m", 0.0) / m["kinetic_energy_0_J_per_m"],
+                         max(0.0, m.get("absorbed_energy_J_per_m", 0.0)) / m["kinetic_energy_0_J_per_m"],
                          m["energy_balance_rel"], r.wall_time_s])
         if ref:
             a, b = ref.metrics, o.metrics
-            out[f"{o.spec.config.angle_deg:g}deg"] = dict(
+            out[ref.spec.name] = dict(
                 layer_m=o.spec.config.absorbing_layer_m,
                 eroded_fixed_kg_per_m=a["eroded_mass_kg_per_m"], eroded_absorbing_kg_per_m=b["eroded_mass_kg_per_m"],
                 eroded_ratio_absorbing_over_fixed=b["eroded_mass_kg_per_m"] / a["eroded_mass_kg_per_m"]
@@ -475,16 +492,31 @@ def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> Non
                 damaged_ratio_absorbing_over_fixed=b["damaged_mass_kg_per_m"] / a["damaged_mass_kg_per_m"]
                 if a["damaged_mass_kg_per_m"] > 0 else None,
                 eroded_in_layer_share=b.get("eroded_in_layer_share", 0.0))
-    page.heading("Jet boundary check: fixed faces against an absorbing layer (water only)")
+    # the water's share of the jet's erosion (water-only run over the abrasive run) with either boundary
+    shares = []
+    for a in cfg.jet_layer_check_angles_deg:
+        for wt in cfg.jet_layer_check_wt_percent:
+            w0, w1 = out.get(_n(0.0, a)), out.get(_n(wt, a)) if wt > 0 else None
+            if w0 and w1 and w1["eroded_fixed_kg_per_m"] > 0 and w1["eroded_absorbing_kg_per_m"] > 0:
+                sh = dict(angle_deg=a, wt_percent=wt,
+                          fixed=w0["eroded_fixed_kg_per_m"] / w1["eroded_fixed_kg_per_m"],
+                          absorbing=w0["eroded_absorbing_kg_per_m"] / w1["eroded_absorbing_kg_per_m"])
+                shares.append(sh)
+                out[f"water_share_{_n(wt, a)}"] = sh
+    page.heading("Jet boundary check: fixed faces against an absorbing layer")
     page.text("The jet scene's target has fixed sides and bottom, as SPEC §5 states. Series G showed that the "
               "waves those faces reflect open damaged material that the density-drop rule then counts as "
               "eroded. This check runs the water-only jet on the same target with an absorbing layer "
               "(sph_ext.absorbing) added outside its sides and bottom. The pit profile is taken over the inner "
               "target in both cases.")
-    page.table("Water-only jet, fixed faces against an absorbing layer",
+    page.table("Jet runs, fixed faces against an absorbing layer",
                ["run", "boundary", "angle (deg)", "particles", "eroded (kg/m)", "eroded, cumulative (kg/m)",
                 "damaged D>0.99 (kg/m)", "pit depth (µm)", "pit width (µm)", "eroded share in the layer",
                 "absorbed / KE0", "energy balance error", "wall (s)"], rows, csv_name="jet_layer_check.csv")
+    if shares:
+        page.table("The water's share of the jet's eroded mass (water-only run / abrasive run)",
+                   ["angle (deg)", "abrasive (wt %)", "fixed faces", "absorbing layer"],
+                   [[x["angle_deg"], x["wt_percent"], x["fixed"], x["absorbing"]] for x in shares])
     metrics["jet_layer_check"] = out
 
 

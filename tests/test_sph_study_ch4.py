@@ -172,7 +172,7 @@ def test_jet_boundary_check(outcomes):
     assert ab["water_mass_kg_per_m"] == fx["water_mass_kg_per_m"]
     assert fx["absorbed_energy_J_per_m"] == 0.0 and ab["absorbed_energy_J_per_m"] > 0.0
     assert abs(ab["energy_balance_rel"]) < 1e-3 and abs(fx["energy_balance_rel"]) < 1e-3
-    page = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())["jet_layer_check"]["90deg"]
+    page = json.loads((root / "rep" / "ch4" / "metrics.json").read_text())["jet_layer_check"]["w0-a90"]
     if fx["eroded_mass_kg_per_m"] > 0:
         assert page["eroded_ratio_absorbing_over_fixed"] == pytest.approx(
             ab["eroded_mass_kg_per_m"] / fx["eroded_mass_kg_per_m"], rel=1e-12)
