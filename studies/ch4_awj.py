@@ -174,7 +174,7 @@ class AWJStudyConfig(Config):
                                                           doc="layer strengths zeta_max L / c of the layer check")
     spec_target_m: tuple[float, float] = param((2000e-6, 500e-6), unit="m", doc="SPEC §5 target width and depth",
                                                gt=0.0)
-    # the jet's boundary check: the water-only jet on the scene's target with fixed faces against the same
+    # the jet's boundary check: jet runs on the scene's target with fixed faces against the same runs on the
     # target with an absorbing layer outside its sides and bottom (at dx 5 µm about twice the particles)
     jet_layer_check_angles_deg: tuple[float, ...] = param((90.0,), unit="deg", gt=0.0, le=90.0,
                                                           doc="angles of the jet boundary check (empty: none)")
@@ -468,8 +468,8 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
 
 
 def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> None:
-    """The jet's boundary check: the water-only jet on the fixed-face target against the same target
-    with an absorbing layer outside its sides and bottom."""
+    """The jet's boundary check: jet runs on the fixed-face target against the same runs on a target
+    with an absorbing layer outside its sides and bottom, and the water's share with either."""
     rows, out = [], {}
     for o in sorted(layer_runs, key=lambda o: o.spec.config.angle_deg):
         ref = by.get(o.spec.name.split("-layer")[0])
@@ -506,7 +506,8 @@ def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> Non
     page.heading("Jet boundary check: fixed faces against an absorbing layer")
     page.text("The jet scene's target has fixed sides and bottom, as SPEC §5 states. Series G showed that the "
               "waves those faces reflect open damaged material that the density-drop rule then counts as "
-              "eroded. This check runs the water-only jet on the same target with an absorbing layer "
+              "eroded. This check runs the jet (water only, and with abrasive) on the same target with an "
+              "absorbing layer "
               "(sph_ext.absorbing) added outside its sides and bottom. The pit profile is taken over the inner "
               "target in both cases.")
     page.table("Jet runs, fixed faces against an absorbing layer",
