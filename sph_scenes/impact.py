@@ -116,8 +116,12 @@ def build(cfg: ImpactConfig):
     rho = RHO_ALUMINA
     s_ball = sim.add_block(xs, ball, dx, body=1, velocity=vel, rho=rho)
     nb = len(xb)
+    # the JH-2 particles inside the SPEC block's footprint (all of them without an absorbing layer):
+    # the damaged fraction is taken over these, so that a layer does not change its denominator
+    lateral = np.abs(xb[in_top, :-1]) <= hw
+    top_inner = s_top.start + np.nonzero(np.all(lateral, axis=1))[0]
     info = dict(n_block=nb, n_sphere=len(xs), block_x0=np.concatenate([xb[in_top], xb[~in_top]]),
-                sphere_x0=xs, z_surface=z_top, gap=gap, radius=R,
+                sphere_x0=xs, z_surface=z_top, gap=gap, radius=R, top_inner=top_inner,
                 slices=dict(top=s_top, support=s_sup, sphere=s_ball))
     return sim, info
 
@@ -211,7 +215,7 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
                    vm_max_coating_Pa=float(_von_mises(np.array(s.S[:nb])).max()),
                    vm_max_sphere_Pa=float(_von_mises(np.array(s.S[sph])).max()),
                    p_max_Pa=float(np.max(s.p)),
-                   damaged_fraction=float(np.mean(np.array(s.damage[info["slices"]["top"]]) > 0.99)))
+                   damaged_fraction=float(np.mean(np.array(s.damage)[info["top_inner"]] > 0.99)))
         for key in ("kinetic", "internal", "constraint_work", "dissipation", "plastic_work"):
             row[f"{key}_coating_J"] = float(en[key][0])
             row[f"{key}_sphere_J"] = float(en[key][1])

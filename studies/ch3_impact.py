@@ -14,17 +14,16 @@ are then J per metre of depth.
 
 Boundary check (``boundary_check_layers_m``): SPEC §4 fixes the bottom of the 125 µm block, so
 the compressive wave comes back within the contact (c_L ≈ 11 km/s, 23 ns down and back). The
-same normal 200 m/s impact with an absorbing layer (:mod:`sph_ext.absorbing`) of 125 and 250 µm
-added below and beside the block, measured 2026-12-17 at dx 2.5 µm (fixed / 125 µm / 250 µm):
-crater depth 4.97 / 4.75 / 4.74 µm (−4.5 %, the same for both layers to 0.2 %), crater area
-77.6 / 73.7 / 73.3 µm² (−5.5 %), width 32.3 / 31.8 / 31.7 µm, peak penetration 3.09 / 3.16 /
-3.21 µm. So the SPEC outputs (crater depth and area) carry about 5 % from the fixed bottom.
-Not so the damage and the rebound: the fully damaged share of the JH-2 layer falls from 0.37 to
-0.22 / 0.17 and the rebound V_z rises from 5.1 to 13.1 / 16.5 m/s, still moving between the two
-layers. So the waves the fixed bottom sends back damage the JH-2 layer (the check does not
-separate by which path), and those two outputs describe the SPEC block, not a coating on a
-thick substrate. The layers take 3.4 / 4.0 % of the sphere's kinetic energy; the energy balance
-closes to 3e-5.
+same normal 200 m/s impact with an absorbing layer (:mod:`sph_ext.absorbing`) of 125, 250 and
+500 µm added below and beside the block, measured 2026-12-17 at dx 2.5 µm (fixed / 125 / 250 /
+500 µm): crater depth 4.97 / 4.75 / 4.74 / 4.71 µm (−4.5 to −5 %), crater area 77.6 / 73.7 /
+73.3 / 72.8 µm² (−5 to −6 %), width 32.3 / 31.8 / 31.7 / 31.7 µm, peak penetration 3.09 /
+3.16 / 3.21 / 3.24 µm, fully damaged share of the block's JH-2 layer (the SPEC footprint, so
+the layer does not change the denominator) 0.37 / 0.33 / 0.33 / 0.33 (−10 %), rebound V_z 5.1 /
+13.1 / 16.5 / 16.7 m/s. So the fixed bottom adds about 5 % to the crater depth and area and
+10 % to the damaged share, and it takes two thirds of the sphere's rebound speed (whose energy
+is under 0.7 % of KE0 either way). The layer converges from 250 µm. The layers take 3.4 /
+4.0 / 4.2 % of the sphere's kinetic energy; the energy balance closes to 3.5e-5.
 """
 from __future__ import annotations
 
@@ -58,7 +57,7 @@ class ImpactStudyConfig(Config):
     hertz_speed_m_per_s: float = param(20.0, unit="m/s", doc="speed of the elastic Hertz check", gt=0.0)
     hertz_dx_m: float = param(5e-6, unit="m", doc="dx of the Hertz check", gt=0.0)
     # the boundary check: the SPEC block's fixed bottom against an absorbing layer below and beside it
-    boundary_check_layers_m: tuple[float, ...] = param((125e-6, 250e-6), unit="m",
+    boundary_check_layers_m: tuple[float, ...] = param((125e-6, 250e-6, 500e-6), unit="m",
                                                        doc="absorbing-layer thicknesses of the boundary check "
                                                            "(normal incidence at boundary_check_speed_m_per_s; "
                                                            "empty: no check)", gt=0.0)
