@@ -108,9 +108,9 @@ takes 160–200 s on 1 thread). Goal 3 h.
   10.0 µm deep, 440–500 µm wide). What the fixed faces do inflate is the transient and the
   damage: the cumulative ("ever eroded") mass is 7.2e-5 / 3.3e-5 kg/m (water) and 7.5e-5 /
   3.3e-5 (1 wt %), 2.2×, most of it within the first microsecond; the fully damaged mass is
-  2.06e-4 / 4.86e-5 and 1.92e-4 / 5.12e-5 kg/m, about 4× (at least: the damaged mass counts the
-  whole target, so with the layer it includes any damaged layer particles). The jet runs' damaged
-  mass describes the fixed block, not a coating on a substrate. The layer takes 0.26–0.27 % of the jet's
+  2.06e-4 / 4.86e-5 and 1.92e-4 / 5.12e-5 kg/m, about 4× (the damaged mass counts the whole
+  target, but no damaged particle lies in the layer). The jet runs' damaged mass describes the
+  fixed block, not a coating on a substrate. The layer takes 0.26–0.27 % of the jet's
   energy, and no eroded particle lies in it. Wall time on one thread each (two jobs on the 2
   cores): 460 / 837 s (water), 590 / 1149 s (1 wt %); 41,200 particles with the layer.
 """
