@@ -260,7 +260,7 @@ def run(cfg: AWJConfig, outdir, progress=None) -> dict:
         water_volume_fraction=volume_fraction(cfg.abrasive_wt_percent),
         absorbing_layer_m=cfg.absorbing_layer_m, absorbing_strength=cfg.absorbing_strength,
         absorbed_energy_J_per_m=max(0.0, -float(np.sum(en["damping_work"]))),
-        eroded_in_layer_share=float(mass[er & in_layer].sum() / max(mass[er].sum(), 1e-300)) if er.any() else 0.0,
+        eroded_in_layer_share=float(mass[er & in_layer].sum()) / max(float(mass[er].sum()), 1e-300),
     )
     (outdir / "scene_metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
     return metrics

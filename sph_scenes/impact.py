@@ -86,7 +86,8 @@ def build(cfg: ImpactConfig):
     d, dx = cfg.dim, cfg.dx_m
     sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, cfl=cfg.cfl)
     top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic"))
-    sup = sim.add_material(M.alumina("elastic"))
+    sup_mat = M.alumina("elastic")
+    sup = sim.add_material(sup_mat)
     ball = sim.add_material(M.alumina("elastic"))
     hw = 0.5 * cfg.width_m
     L = cfg.absorbing_layer_m
@@ -96,15 +97,16 @@ def build(cfg: ImpactConfig):
     z = xb[:, -1]
     fixed = (z < -cfg.depth_m - L + 2.0 * dx).astype(np.int8)
     in_top = z > -cfg.jh2_layer_m
-    zeta = np.zeros(len(xb))
+    zeta = None
     if L > 0:   # a coating on a thick substrate: the waves leaving the SPEC block are damped, not reflected
         from sph_ext import absorbing
-        c = absorbing.longitudinal_wave_speed(M.ALUMINA_MG["rho0"], M.ALUMINA_MG["rho0"] * M.ALUMINA_MG["C"] ** 2,
-                                              G_ALUMINA)
+        eos = sup_mat.eos   # the support's alumina: bulk modulus rho0 C^2 of its Mie-Grueneisen EOS
+        c = absorbing.longitudinal_wave_speed(eos.rho0, eos.rho0 * eos.C ** 2, sup_mat.strength.G)
         zeta = absorbing.layer_rates(xb, [-hw] * (d - 1) + [-cfg.depth_m], [hw] * (d - 1) + [np.inf], L, c,
                                      cfg.absorbing_strength)
-    s_top = sim.add_block(xb[in_top], top, dx, body=0, fixed=fixed[in_top], damping=zeta[in_top] if L > 0 else None)
-    s_sup = sim.add_block(xb[~in_top], sup, dx, body=0, fixed=fixed[~in_top], damping=zeta[~in_top] if L > 0 else None)
+    s_top = sim.add_block(xb[in_top], top, dx, body=0, fixed=fixed[in_top], damping=None if zeta is None else zeta[in_top])
+    s_sup = sim.add_block(xb[~in_top], sup, dx, body=0, fixed=fixed[~in_top],
+                          damping=None if zeta is None else zeta[~in_top])
     R = 0.5 * cfg.sphere_diameter_m
     gap = cfg.gap_m if cfg.gap_m > 0 else dx
     z_top = float(z.max()) + 0.5 * dx   # lattice surface

@@ -3,8 +3,8 @@
 Shared by the fidelity studies (``ch6-fidelity``, ``ch7-fidelity``): the relative
 change of named scalar results against the first (most faithful) run, and the
 chart of wall time against that change from which a study's quick fidelity is
-chosen; and, for the resolution series of the SPH studies, the expected cost of a
-run at a finer spacing.
+chosen; and, for the SPH studies, the expected cost of a run at a finer spacing or
+with an absorbing layer.
 """
 from __future__ import annotations
 
@@ -18,6 +18,12 @@ def resolution_cost(dx_ref_m: float, dx_m: float, dim: int = 2) -> float:
     """Expected cost of a run at spacing ``dx_m`` against one at ``dx_ref_m`` (``RunSpec.cost``):
     particles scale as dx^-dim and, with the time step ∝ dx, steps as dx^-1."""
     return (dx_ref_m / dx_m) ** (dim + 1)
+
+
+def layer_cost(width_m: float, depth_m: float, layer_m: float) -> float:
+    """Expected cost of a 2D block of width × depth with an absorbing layer of ``layer_m`` added at
+    both sides and the bottom, against the block without it (``RunSpec.cost``): the area ratio."""
+    return (width_m + 2.0 * layer_m) * (depth_m + layer_m) / (width_m * depth_m)
 
 
 def relative_changes(outcomes, quantities: Mapping[str, Quantity]) -> list[dict]:

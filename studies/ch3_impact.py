@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.impact import ImpactConfig
-from studies._speed_accuracy import resolution_cost
+from studies._speed_accuracy import layer_cost, resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -106,7 +106,7 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
         runs.append(RunSpec(_layer_name(cfg, L),
                             replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=cfg.boundary_check_speed_m_per_s, frames=0,
                                     absorbing_layer_m=L),
-                            cost=(1.0 + 2.0 * L / cfg.scene.width_m) * (1.0 + L / cfg.scene.depth_m)))
+                            cost=layer_cost(cfg.scene.width_m, cfg.scene.depth_m, L)))
     return runs
 
 

@@ -123,7 +123,7 @@ import numpy as np
 
 from sph_scenes.awj import AWJConfig
 from sph_scenes.awj_grain import GrainImpactConfig
-from studies._speed_accuracy import resolution_cost
+from studies._speed_accuracy import layer_cost, resolution_cost
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -224,7 +224,7 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
                 else replace(sc, abrasive_wt_percent=0.0, angle_deg=a, frames=0))
             add(_n(wt, a) + f"-layer{L * 1e6:g}um", replace(sc, abrasive_wt_percent=wt, angle_deg=a, frames=0,
                                                             absorbing_layer_m=L),
-                cost=(1.0 + 2.0 * L / sc.target_width_m) * (1.0 + L / sc.target_depth_m))
+                cost=layer_cost(sc.target_width_m, sc.target_depth_m, L))
     for dx in cfg.resolution_dx_m:
         if math.isclose(dx, cfg.scene.dx_m):
             continue
@@ -235,9 +235,9 @@ def design(cfg: AWJStudyConfig) -> list[RunSpec]:
 
     def gcost(c: GrainImpactConfig) -> float:
         # particle-steps against a 300 x 150 µm target at dx 1.25 µm without a layer (~3 min on 1 thread)
-        L = c.absorbing_layer_m
-        area = (c.target_width_m + 2 * L) * (c.target_depth_m + L) / (300e-6 * 150e-6)
-        return 0.4 * area * resolution_cost(1.25e-6, c.dx_m)
+        area = c.target_width_m * c.target_depth_m / (300e-6 * 150e-6)
+        return 0.4 * area * layer_cost(c.target_width_m, c.target_depth_m, c.absorbing_layer_m) \
+            * resolution_cost(1.25e-6, c.dx_m)
 
     def addg(name, c):
         add(name, c, cost=gcost(c))
@@ -496,8 +496,8 @@ def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> Non
     # the water's share of the jet's erosion (water-only run over the abrasive run) with either boundary
     shares = []
     for a in cfg.jet_layer_check_angles_deg:
-        for wt in cfg.jet_layer_check_wt_percent:
-            w0, w1 = out.get(_n(0.0, a)), out.get(_n(wt, a)) if wt > 0 else None
+        for wt in (wt for wt in cfg.jet_layer_check_wt_percent if wt > 0):
+            w0, w1 = out.get(_n(0.0, a)), out.get(_n(wt, a))
             if w0 and w1 and w1["eroded_fixed_kg_per_m"] > 0 and w1["eroded_absorbing_kg_per_m"] > 0:
                 sh = dict(angle_deg=a, wt_percent=wt,
                           fixed=w0["eroded_fixed_kg_per_m"] / w1["eroded_fixed_kg_per_m"],
