@@ -7,6 +7,10 @@ host, CPU count, load average before and after, git commit, versions and every r
 
     .venv/bin/python benchmarks/sph_throughput.py [--n 30] [--steps 20] [--reps 3] [--threads 1 2]
                                                    [--skin F] [--out FILE] [--core PATH/_core.so]
+                                                   [--passes cluster scalar]
+
+--passes measures the cluster-pair pass (sph/cluster_pass.hpp, AVX2, the solver's default where the
+CPU has it) and the scalar pair pass side by side, alternating, in the same process.
 
 --core loads another build of sph_ext._core (e.g. a saved copy of an earlier build) so that two
 builds can be compared under the same machine load.
@@ -32,9 +36,11 @@ sys.path.insert(0, HERE)
 from _results import cpu_model, preload_core, write_result  # noqa: E402
 
 
-def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None):
+def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None, cluster: bool = True):
     dx = 2e-6
-    opts = {} if skin is None else {"neighbor_skin": skin}
+    opts = {"cluster_pass": cluster}
+    if skin is not None:
+        opts["neighbor_skin"] = skin
     sim = sx.Simulation(3, kernel="wendland", av_alpha=1.0, av_beta=2.0, **opts)
     m = sim.add_material(M.zirconia())
     x = sx.lattice([0, 0, 0], [n_side * dx] * 3, dx)
@@ -53,10 +59,10 @@ def _neighbours_in_support(sx, s) -> float:
 
 
 def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float,
-            skin: float | None = None) -> dict:
+            skin: float | None = None, cluster: bool = True) -> dict:
     core.set_num_threads(threads)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    sim = build(sx, M, n_side, h_over_dx, skin=skin)
+    sim = build(sx, M, n_side, h_over_dx, skin=skin, cluster=cluster)
     s = sim.solver
     s.run_steps(2)  # warm-up (allocations)
     t_before = dict(s.timers)
@@ -65,7 +71,7 @@ def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
-        "threads": threads, "particles": s.n, "steps": steps, "wall_s": wall,
+        "threads": threads, "pass": s.pair_pass_used, "particles": s.n, "steps": steps, "wall_s": wall,
         "particle_steps_per_s": s.n * steps / wall,
         "cpu_s": cpu,
         "particle_steps_per_cpu_s": s.n * steps / cpu,  # robust to other jobs on a shared machine
@@ -100,6 +106,8 @@ def main():
     ap.add_argument("--out", default=None, help="output file (default: a new benchmarks/results/sph_throughput-<UTC>.json)")
     ap.add_argument("--core", default=None, help="path of another sph_ext._core build to measure")
     ap.add_argument("--label", default="", help="free text stored in the results (e.g. 'baseline')")
+    ap.add_argument("--passes", nargs="+", choices=["cluster", "scalar"], default=["cluster", "scalar"],
+                    help="pair passes to measure (alternated within each repetition)")
     a = ap.parse_args()
     if a.core:
         preload_core(os.path.abspath(a.core))
@@ -121,29 +129,39 @@ def main():
                         "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY")},
            "target_particle_steps_per_s": 1.5e6,
            "runs": []}
+    res["cluster_pass_available"] = bool(_core.cluster_pass_available())
     for th in a.threads:
         for rep in range(a.reps):
-            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx, a.skin)
+          for ps in a.passes:
+            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx, a.skin, cluster=ps == "cluster")
             r["rep"] = rep
+            r["requested_pass"] = ps
             r["load_average"] = os.getloadavg()
             res["runs"].append(r)
-            print(f"threads={th} rep={rep}: {r['particle_steps_per_s']:.3e} particle-steps/s (wall), "
+            print(f"threads={th} rep={rep} pass={r['pass']}: {r['particle_steps_per_s']:.3e} particle-steps/s (wall), "
                   f"{r['particle_steps_per_cpu_s']:.3e} per CPU-second, {r['neighbours_per_particle']:.1f} neighbours, "
                   f"{r['solver_bytes_per_particle']:.0f} B/particle (solver arrays), load {r['load_average'][0]:.2f}",
                   flush=True)
     res["load_average_after"] = os.getloadavg()
     summary = {}
-    for th in a.threads:
-        rr = [r for r in res["runs"] if r["threads"] == th]
-        summary[str(th)] = {
-            "median_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in rr),
-            "median_particle_steps_per_cpu_s": statistics.median(r["particle_steps_per_cpu_s"] for r in rr),
-            "solver_bytes_per_particle": rr[0]["solver_bytes_per_particle"],
-            "reps": len(rr),
-        }
-    base = summary[str(a.threads[0])]["median_particle_steps_per_s"]
-    for th in a.threads:
-        summary[str(th)]["speedup_vs_%d_thread" % a.threads[0]] = summary[str(th)]["median_particle_steps_per_s"] / base
+    for ps in a.passes:
+        for th in a.threads:
+            rr = [r for r in res["runs"] if r["threads"] == th and r["requested_pass"] == ps]
+            summary[f"{ps}/{th}"] = {
+                "pass": rr[0]["pass"], "threads": th,
+                "median_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in rr),
+                "median_particle_steps_per_cpu_s": statistics.median(r["particle_steps_per_cpu_s"] for r in rr),
+                "median_pair_pass_s": statistics.median(r["phase_seconds_timed_steps"]["pass_density_gradient"] for r in rr),
+                "solver_bytes_per_particle": rr[0]["solver_bytes_per_particle"],
+                "reps": len(rr),
+            }
+        base = summary[f"{ps}/{a.threads[0]}"]["median_particle_steps_per_s"]
+        for th in a.threads:
+            summary[f"{ps}/{th}"]["speedup_vs_%d_thread" % a.threads[0]] = summary[f"{ps}/{th}"]["median_particle_steps_per_s"] / base
+    if "cluster" in a.passes and "scalar" in a.passes:
+        for th in a.threads:
+            summary[f"cluster/{th}"]["speedup_vs_scalar_pass"] = (summary[f"cluster/{th}"]["median_particle_steps_per_s"]
+                                                                  / summary[f"scalar/{th}"]["median_particle_steps_per_s"])
     res["summary"] = summary
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
@@ -152,8 +170,8 @@ def main():
         out = a.out
     else:   # benchmarks/results/sph_throughput-<UTC>.json through the shared writer (adds versions, git)
         out = str(write_result("sph_throughput", res))
-    for th, sm in summary.items():
-        print(f"median threads={th}: {sm['median_particle_steps_per_s']:.3e} /s wall, "
+    for key, sm in summary.items():
+        print(f"median {key} ({sm['pass']}): {sm['median_particle_steps_per_s']:.3e} /s wall, "
               f"{sm['median_particle_steps_per_cpu_s']:.3e} /CPU-s, {sm['solver_bytes_per_particle']:.0f} B/particle")
     print("wrote", out)
 

@@ -36,7 +36,7 @@ set(SPH_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "architecture flags for the S
 # to give no gain over x86-64-v2 for the pair pass, so the portable level stays.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_core PRIVATE $<$<CONFIG:Release>:-O3> ${SPH_ARCH_FLAGS} -fno-math-errno -fno-trapping-math
-                         -Wall -Wextra -Wno-unused-parameter)
+                         -Wall -Wextra -Wno-unused-parameter -Wno-psabi)
 endif()
 
 install(TARGETS _core LIBRARY DESTINATION sph_ext)

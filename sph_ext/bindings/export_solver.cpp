@@ -136,6 +136,7 @@ template <int D> void export_dim(py::module_& m) {
         .def_readonly("dt", &S::dt)
         .def_readonly("steps", &S::steps)
         .def_readonly("dt_limiter", &S::dt_limiter)
+        .def_readonly("pair_pass_used", &S::pair_pass_used, "'cluster (AVX2)' or 'scalar': the pair pass of the last rate evaluation")
         .def_readonly("energy_drift", &S::energy_drift)
         .def_readonly("rebuilds", &S::rebuilds, "number of neighbour-list builds")
         .def_property_readonly("timers", [](const S& s) {
@@ -204,6 +205,8 @@ template <int D> void export_dim(py::module_& m) {
 
 void export_solver(py::module_& m) {
     py::register_exception<sph::StabilityError>(m, "StabilityError", PyExc_RuntimeError);
+    m.def("cluster_pass_available", &cluster_pass_available,
+          "whether this build and CPU can run the AVX2 cluster-pair pass (sph/cluster_pass.hpp)");
     m.def("set_num_threads", [](int k) {
 #ifdef _OPENMP
         omp_set_num_threads(std::max(1, k));
@@ -245,6 +248,8 @@ void export_solver(py::module_& m) {
                           if (l.size() > 3) throw std::invalid_argument("at most 3 entries");
                           for (std::size_t k = 0; k < 3; ++k) p.periodic[k] = k < l.size() && l[k]; })
         .def_readwrite("neighbor_skin", &SolverParams::neighbor_skin)
+        .def_readwrite("cluster_pass", &SolverParams::cluster_pass,
+                       "use the AVX2 cluster-pair form of the fused pair pass where it applies (sph/cluster_pass.hpp)")
         .def_readwrite("energy_tol", &SolverParams::energy_tol)
         .def_readwrite("energy_scale_min", &SolverParams::energy_scale_min).def_readwrite("check_every", &SolverParams::check_every);
     export_dim<1>(m);

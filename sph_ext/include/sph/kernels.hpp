@@ -10,17 +10,25 @@
 //      D = 1:    f = (1 - q/2)^3 (1.5 q + 1), sigma_1 = 5/8.
 //
 // Each kernel is a small evaluator with value, radial derivative and gradient; f_dfq gives f(q) and
-// f'(q)/q for the pair loops (grad_i W = sigma_D / h^(D+2) f'(q)/q x_ij: no division by r).
+// f'(q)/q for the pair loops (grad_i W = sigma_D / h^(D+2) f'(q)/q x_ij: no division by r); it is
+// templated on the number type: double in the scalar pair pass, a GCC vector of 4 doubles in the
+// cluster-pair pass (cluster_pass.hpp), the same expressions either way.
 #pragma once
 #include <cmath>
 #include "linalg.hpp"
+
+#if defined(__GNUC__)
+#define SPH_INLINE inline __attribute__((always_inline))
+#else
+#define SPH_INLINE inline
+#endif
 
 namespace sph {
 
 constexpr double kPi = 3.14159265358979323846;
 
-template <int P> inline double ipow(double x) {   // x^P by repeated multiplication (no loop: vectorisable)
-    if constexpr (P <= 0) return 1.0;
+template <int P, class T> SPH_INLINE T ipow(T x) {   // x^P by repeated multiplication (no loop: vectorisable)
+    if constexpr (P <= 0) return T{} + 1.0;
     else return ipow<P - 1>(x) * x;
 }
 
@@ -44,11 +52,14 @@ template <int D> struct CubicSpline {
     static double w(double r, double h) { return sigma() / ipow<D>(h) * f(r / h); }
     static double dwdr(double r, double h) { return sigma() / ipow<D + 1>(h) * df(r / h); }
     // f and f'(q)/q together for q < 2 (the caller has checked the support); f'(q)/q -> -3 at q = 0.
-    static void f_dfq(double q, double& fv, double& dfq) {   // both branches, then a select (vectorisable)
-        const double t = 2.0 - q, qq = q < 1.0 ? 1.0 : q;
-        const bool inner = q < 1.0;
-        fv = inner ? 1.0 - 1.5 * q * q + 0.75 * q * q * q : 0.25 * t * t * t;
-        dfq = inner ? -3.0 + 2.25 * q : -0.75 * t * t / qq;
+    template <class T> static SPH_INLINE void f_dfq(T q, T& fv, T& dfq) {   // both branches, then a select
+        const T one = T{} + 1.0, t = 2.0 - q;
+        const auto inner = q < one;
+        const T qq = inner ? one : q;
+        const T fin = 1.0 - 1.5 * q * q + 0.75 * q * q * q, fout = 0.25 * t * t * t;
+        const T din = -3.0 + 2.25 * q, dout = -0.75 * t * t / qq;
+        fv = inner ? fin : fout;
+        dfq = inner ? din : dout;
     }
 };
 
@@ -72,10 +83,10 @@ template <int D> struct WendlandC2 {
     static double w(double r, double h) { return sigma() / ipow<D>(h) * f(r / h); }
     static double dwdr(double r, double h) { return sigma() / ipow<D + 1>(h) * df(r / h); }
     // f and f'(q)/q together for q < 2 (the caller has checked the support); no division.
-    static void f_dfq(double q, double& fv, double& dfq) {
-        const double t = 1.0 - 0.5 * q;
+    template <class T> static SPH_INLINE void f_dfq(T q, T& fv, T& dfq) {
+        const T t = 1.0 - 0.5 * q;
         if constexpr (D == 1) { fv = t * t * t * (1.5 * q + 1.0); dfq = -3.0 * t * t; }
-        else { const double t3 = t * t * t; fv = t3 * t * (2.0 * q + 1.0); dfq = -5.0 * t3; }
+        else { const T t3 = t * t * t; fv = t3 * t * (2.0 * q + 1.0); dfq = -5.0 * t3; }
     }
 };
 

@@ -36,6 +36,7 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#include "cluster_pass.hpp"
 #include "contact.hpp"
 #include "kernels.hpp"
 #include "linalg.hpp"
@@ -73,6 +74,7 @@ struct SolverParams {
     double energy_scale_min = 0.0;  // [J] floor of that scale (runs that start at rest)
     int check_every = 1;
     double neighbor_skin = 0.1;     // Verlet skin as a fraction of the kernel support radius
+    bool cluster_pass = true;       // use the AVX2 cluster-pair pass where it applies (cluster_pass.hpp)
 };
 
 struct BodyEnergy {
@@ -95,6 +97,7 @@ template <int D> class Solver {
     double time = 0.0, dt = 0.0;
     long steps = 0;
     std::string dt_limiter = "none";
+    std::string pair_pass_used = "none";   // "cluster (AVX2)" or "scalar": the pass of the last rate evaluation
     double energy_drift = 0.0;
     long rebuilds = 0;  // neighbour-list builds so far
     // wall-clock seconds spent per phase: pressure, neighbours, pass B, pass C, contact+powers, integrate
@@ -115,6 +118,7 @@ template <int D> class Solver {
         add(a_); add(drho_); add(de_); add(dS_); add(dT_); add(xsph_); add(R_); add(Aover_); add(muv_); add(eav_); add(hfac_);
         add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pw_); add(pdw_); add(bufc_); add(bufx_);
         add(xref_); add(href_); add(vol_);
+        add(cbuf_); add(cluster_.f); add(cluster_.perm); add(cluster_.slot); add(cluster_.coff); add(cluster_.cj);
         return b;
     }
     // Listed (Verlet) neighbour entries counted in both directions, i.e. the size of the full list.
@@ -399,7 +403,11 @@ template <int D> class Solver {
         lap(1);
         // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat (+ momentum and energy when fused)
         const bool cubic = P.kernel == KernelKind::CubicSpline;
-        if (fused) {
+        const bool clustered = fused && !extra && !anyper && P.cluster_pass && (!fc.art || fc.n_int) && cluster_pass_available();
+        pair_pass_used = clustered ? "cluster (AVX2)" : "scalar";
+        if (clustered) {
+            if (cubic) cluster_pass<CubicSpline<D>>(fc); else cluster_pass<WendlandC2<D>>(fc);
+        } else if (fused) {
             if (cubic) pair_pass<CubicSpline<D>, PassMode::Fused>(fc, extra); else pair_pass<WendlandC2<D>, PassMode::Fused>(fc, extra);
         } else {
             if (cubic) pair_pass<CubicSpline<D>, PassMode::Kin>(fc, extra); else pair_pass<WendlandC2<D>, PassMode::Kin>(fc, extra);
@@ -564,7 +572,8 @@ template <int D> class Solver {
     // Per-thread pair accumulators, one block of n particles per thread (no atomics, no shared
     // writes): core = acceleration, de/dt, AV dissipation, drho sum, max mu, velocity gradient L;
     // extra (kernel correction, XSPH, heat) = B matrix, XSPH sum, heat sum.
-    static constexpr int kA = 0, kDE = D, kEAV = D + 1, kDRHO = D + 2, kMU = D + 3, kL = D + 4, KC = D + 4 + D * D;
+    static constexpr int kA = PairSlots<D>::kA, kDE = PairSlots<D>::kDE, kEAV = PairSlots<D>::kEAV, kDRHO = PairSlots<D>::kDRHO,
+                         kMU = PairSlots<D>::kMU, kL = PairSlots<D>::kL, KC = PairSlots<D>::KC;
     static constexpr int kB = 0, kXS = D * D, kDT = D * D + D, KX = D * D + D + 1;
     // Fused: kinematics and forces in one pass; Kin: kinematics only, storing W and (dW/dr)/r of
     // each listed pair; Frc: momentum and energy only, from the stored kernel values.
@@ -742,6 +751,73 @@ template <int D> class Solver {
                 }
             }
         }
+    }
+
+    // The fused pass in cluster-pair form (cluster_pass.hpp): sorted copies of the fields, the rows
+    // of the cluster-pair list shared among the threads, each thread's sums (in sorted order) then
+    // added into thread 0's block of bufc_ in particle order, so that finish_* read them as usual.
+    template <class K> void cluster_pass(const ForceCtx& fc) {
+#if SPH_HAVE_CLUSTER_PASS
+        const std::size_t n = s.n;
+        const auto& P = params;
+        auto& cl = cluster_;
+        if (cluster_stamp_ != rebuilds || cl.n != n) {
+            cl.build(s.x.data(), vol_.data(), n, off_.data(), nbr_.data());
+            cluster_stamp_ = rebuilds;
+        }
+        using C = ClusterCols<D>;
+        const std::size_t n4 = cl.n4;
+        const bool art = fc.art;
+        #pragma omp parallel for schedule(static) if (n > kParallelMin)
+        for (long long ss = 0; ss < static_cast<long long>(n); ++ss) {
+            const std::size_t sl = static_cast<std::size_t>(ss), i = static_cast<std::size_t>(cl.perm[sl]);
+            for (int d = 0; d < D; ++d) { cl.col(C::X + d)[sl] = s.x[i * D + d]; cl.col(C::V + d)[sl] = s.v[i * D + d]; }
+            cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
+            cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
+            cl.col(C::PP)[sl] = std::max(s.p[i], 0.0) / (s.rho[i] * s.rho[i]);
+            for (int k = 0; k < D * D; ++k) {
+                cl.col(C::A + k)[sl] = Aover_[i * D * D + k];
+                if (art) cl.col(C::R + k)[sl] = R_[i * D * D + k];
+            }
+        }
+        cl.pad(s.h[0]);
+        ClusterPassParams cp;
+        cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
+        cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
+        const bool multi = nbody_ > 1 && !P.interbody_coupling;
+        using Row = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
+        const Row row = art ? (multi ? &cluster_row<D, K, true, true> : &cluster_row<D, K, true, false>)
+                            : (multi ? &cluster_row<D, K, false, true> : &cluster_row<D, K, false, false>);
+        const std::size_t blk = static_cast<std::size_t>(KC) * n4;
+        cbuf_.resize(static_cast<std::size_t>(num_threads()) * blk);
+        int team = 1;
+        #pragma omp parallel if (n > kParallelMin)
+        {
+            #pragma omp single
+            team = num_team();
+            double* out = cbuf_.data() + static_cast<std::size_t>(thread_id()) * blk;
+            std::fill(out, out + blk, 0.0);
+            #pragma omp for schedule(static)
+            for (long long I = 0; I < static_cast<long long>(cl.nc); ++I) row(cl, cp, static_cast<std::size_t>(I), out);
+        }
+        #pragma omp parallel for schedule(static) if (n > kParallelMin)
+        for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
+            const std::size_t i = static_cast<std::size_t>(ii), sl = static_cast<std::size_t>(cl.slot[i]);
+            double* C0 = bufc_.data() + i * KC;
+            for (int k = 0; k < KC; ++k) {
+                double v = cbuf_[static_cast<std::size_t>(k) * n4 + sl];
+                for (int t = 1; t < team; ++t) {
+                    const double u = cbuf_[static_cast<std::size_t>(t) * blk + static_cast<std::size_t>(k) * n4 + sl];
+                    v = k == kMU ? std::max(v, u) : v + u;
+                }
+                C0[k] = v;
+            }
+        }
+        team_ = 1;   // the sums are in thread 0's block already
+#else
+        (void)fc;
+        throw std::logic_error("cluster pass not compiled");
+#endif
     }
 
     // Sum the per-thread accumulators of particle i into thread 0's block (max for mu).
@@ -939,6 +1015,9 @@ template <int D> class Solver {
     std::vector<double> pw_, pdw_;              // per listed pair (non-fused passes): W, (dW/dr)/r
     std::vector<double> bufc_, bufx_;           // per-thread pair accumulators (see KC, KX)
     int team_ = 1;                              // threads of the last pair pass
+    ClusterLayout<D> cluster_;                  // cluster-pair form of the list (cluster_pass)
+    long cluster_stamp_ = -1;                   // the list build it belongs to
+    std::vector<double> cbuf_;                  // per-thread sums of the cluster pass, sorted order
     std::size_t maxrow_ = 0;                    // longest row of the half list
     std::vector<double> vol_;                    // per particle m / rho
     std::vector<double> xref_, href_;            // positions and h at the last list build

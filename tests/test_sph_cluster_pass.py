@@ -1,0 +1,147 @@
+"""The AVX2 cluster-pair pass (sph/cluster_pass.hpp) against the scalar pair pass.
+
+The scalar pass is the one the verification tests (wave speed, plate, rings, bar, Sod...) check
+against exact solutions; the cluster pass evaluates the same terms in another order, so on the
+same state both must give the same rates to rounding, in 1D, 2D and 3D, with either kernel, with
+and without artificial stress, on one body, on two bodies (interface rule) and on two coupled
+bodies, serial and on two threads (its per-thread sums). Its pair forces must also cancel in the
+total momentum, as the scalar pass's do."""
+import numpy as np
+import pytest
+
+import sph_ext as sx
+from sph_ext import _core
+from sph_ext import materials as M
+
+needs_avx2 = pytest.mark.skipif(not _core.cluster_pass_available(), reason="CPU without AVX2: the cluster pass is not used")
+
+DX = 2e-6
+
+
+def _sim(dim, n_side, *, cluster, art=0.0, bodies=1, coupled=False, kernel="wendland", seed=3, **opts):
+    sim = sx.Simulation(dim, kernel=kernel, av_alpha=1.0, av_beta=2.0, art_stress_eps=art, cluster_pass=cluster,
+                        interbody_coupling=coupled, **opts)
+    m = sim.add_material(M.zirconia())
+    x = sx.lattice([0.0] * dim, [n_side * DX] * dim, DX)
+    rng = np.random.default_rng(seed)
+    x = x[rng.permutation(len(x))]                      # unsorted input: the layout must sort it
+    x += rng.uniform(-0.1, 0.1, x.shape) * DX
+    v = rng.uniform(-30.0, 30.0, x.shape)               # approaching and receding pairs (AV on and off)
+    if bodies == 1:
+        sim.add_block(x, m, DX, velocity=v, h_over_dx=1.2)
+    else:
+        top = x[:, -1] > 0.5 * n_side * DX
+        sim.add_block(x[~top], m, DX, velocity=v[~top], h_over_dx=1.2, body=0)
+        sim.add_block(x[top], m, DX, velocity=v[top], h_over_dx=1.2, body=1)
+    sim.build()
+    return sim
+
+
+def _rates(s):
+    return {"a": np.array(s.acceleration), "drho": np.array(s.density_rate), "de": np.array(s.energy_rate),
+            "eps_dot": np.array(s.eps_dot)}
+
+
+def _assert_same(r1, r0, rtol):
+    for k in r0:
+        scale = np.max(np.abs(r0[k]))
+        assert scale > 0, k
+        err = np.max(np.abs(r1[k] - r0[k])) / scale
+        assert err < rtol, f"{k}: cluster pass differs from the scalar pass by {err:.2e} of its scale"
+
+
+CASES = [(1, 120), (2, 24), (3, 9)]
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim,n_side", CASES)
+@pytest.mark.parametrize("kernel", ["wendland", "cubic"])
+@pytest.mark.parametrize("art", [0.0, 0.3])
+@pytest.mark.parametrize("bodies,coupled", [(1, False), (2, False), (2, True)])
+def test_cluster_pass_gives_the_scalar_rates(dim, n_side, kernel, art, bodies, coupled):
+    out = []
+    for cluster in (True, False):
+        sim = _sim(dim, n_side, cluster=cluster, art=art, bodies=bodies, coupled=coupled, kernel=kernel)
+        s = sim.solver
+        s.run_steps(3)                      # stress, damage and a moved state, then one more evaluation
+        s.compute_rates()
+        out.append((s.pair_pass_used, _rates(s)))
+    assert out[0][0] == "cluster (AVX2)" and out[1][0] == "scalar"
+    _assert_same(out[0][1], out[1][1], 1e-11)
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim,n_side", CASES)
+def test_cluster_pass_conserves_momentum(dim, n_side):
+    sim = _sim(dim, n_side, cluster=True, art=0.3)
+    s = sim.solver
+    s.run_steps(2)
+    s.compute_rates()
+    ma = np.array(s.mass)[:, None] * np.array(s.acceleration)
+    assert s.pair_pass_used == "cluster (AVX2)"
+    assert np.max(np.abs(ma.sum(axis=0))) < 1e-12 * np.abs(ma).sum(axis=0).max()
+
+
+@needs_avx2
+def test_cluster_pass_on_two_threads():
+    """2,744 particles (above the serial threshold): the rows are shared by two threads and the
+    per-thread sums reduced; same rates as the scalar pass on one thread."""
+    out = []
+    for cluster, threads in ((True, 2), (False, 1)):
+        with sx.num_threads(threads):
+            sim = _sim(3, 14, cluster=cluster, art=0.3, bodies=2)
+            s = sim.solver
+            s.run_steps(2)
+            s.compute_rates()
+            out.append(_rates(s))
+    _assert_same(out[0], out[1], 1e-11)
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+def test_cluster_pass_run_follows_the_scalar_run():
+    """40 steps with list rebuilds (a tiny Verlet skin: the layout is rebuilt and re-sorted every few
+    steps): the two passes' trajectories stay together to rounding growth."""
+    res = []
+    for cluster in (True, False):
+        sim = _sim(2, 24, cluster=cluster, art=0.3, bodies=2, neighbor_skin=1e-5)
+        s = sim.solver
+        s.run_steps(40)
+        res.append((np.array(s.x), np.array(s.v), float(sum(np.sum(v) for k, v in s.energies().items()
+                                                             if k in ("kinetic", "internal"))), s.rebuilds))
+    assert res[0][3] == res[1][3] >= 5
+    np.testing.assert_allclose(res[0][0], res[1][0], rtol=0, atol=1e-9 * DX)
+    np.testing.assert_allclose(res[0][1], res[1][1], rtol=0, atol=1e-8 * np.abs(res[1][1]).max())
+    assert abs(res[0][2] - res[1][2]) < 1e-10 * abs(res[1][2])
+
+
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("opts", [dict(xsph_eps=0.5), dict(kernel_correction=True), dict(heat=True),
+                                  dict(cluster_pass=False), dict(art_stress_n=3.5, art=0.3)])
+def test_scalar_pass_where_the_cluster_pass_does_not_apply(opts):
+    opts = dict(opts)
+    art = opts.pop("art", 0.0)
+    cluster = opts.pop("cluster_pass", True)
+    sim = _sim(2, 10, cluster=cluster, art=art, **opts)
+    sim.solver.compute_rates()
+    assert sim.solver.pair_pass_used == "scalar"
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+def test_cluster_pass_keeps_a_nan_inside_its_support():
+    """A NaN velocity reaches only the density rates of the particles within that particle's support,
+    in both passes (masked lanes are exact zeros), so the stability check names the same particle."""
+    bad = []
+    for cluster in (True, False):
+        sim = _sim(2, 24, cluster=cluster)
+        s = sim.solver
+        s.compute_rates()
+        s.v[100] = np.nan
+        s.compute_rates()
+        bad.append(~np.isfinite(np.array(s.density_rate)))
+    r = np.linalg.norm(np.array(s.x) - np.array(s.x)[100], axis=1)
+    np.testing.assert_array_equal(bad[0], bad[1])
+    assert bad[0][100] and 0 < bad[0].sum() < len(r) and r[bad[0]].max() < 2.0 * 1.2 * DX * 1.1
