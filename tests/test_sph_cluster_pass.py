@@ -67,7 +67,7 @@ def test_cluster_pass_gives_the_scalar_rates(dim, n_side, kernel, art, bodies, c
         s.run_steps(3)                      # stress, damage and a moved state, then one more evaluation
         s.compute_rates()
         out.append((s.pair_pass_used, _rates(s)))
-    assert out[0][0] == "cluster (AVX2)" and out[1][0] == "scalar"
+    assert out[0][0].startswith("cluster (AVX") and out[1][0] == "scalar"
     _assert_same(out[0][1], out[1][1], 1e-11)
 
 
@@ -80,7 +80,7 @@ def test_cluster_pass_conserves_momentum(dim, n_side):
     s.run_steps(2)
     s.compute_rates()
     ma = np.array(s.mass)[:, None] * np.array(s.acceleration)
-    assert s.pair_pass_used == "cluster (AVX2)"
+    assert s.pair_pass_used.startswith("cluster (AVX")
     assert np.max(np.abs(ma.sum(axis=0))) < 1e-12 * np.abs(ma).sum(axis=0).max()
 
 
@@ -145,3 +145,31 @@ def test_cluster_pass_keeps_a_nan_inside_its_support():
     r = np.linalg.norm(np.array(s.x) - np.array(s.x)[100], axis=1)
     np.testing.assert_array_equal(bad[0], bad[1])
     assert bad[0][100] and 0 < bad[0].sum() < len(r) and r[bad[0]].max() < 2.0 * 1.2 * DX * 1.1
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cluster_pass_on_scattered_particles_of_two_sizes(dim):
+    """Uniformly random positions (no lattice: irregular clusters, some wider than the rest) in two
+    blocks of different spacing and h, a gap of 0.7 dx between them (runs of the sort bridge it),
+    both in one body: the cluster-pair list must still hold every pair in support."""
+    out = []
+    for cluster in (True, False):
+        sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, cluster_pass=cluster)
+        m = sim.add_material(M.zirconia())
+        rng = np.random.default_rng(7)
+        n1, n2 = (900, 200) if dim == 2 else (1500, 200)
+        L = 12 * DX
+        x1 = rng.uniform(0, L, (n1, dim))
+        x2 = rng.uniform(0, L, (n2, dim))
+        x2[:, -1] += L + 0.7 * DX
+        for x, dxb in ((x1, L / n1 ** (1 / dim)), (x2, L / n2 ** (1 / dim))):
+            sim.add_block(x, m, dxb, velocity=rng.uniform(-20, 20, x.shape), h_over_dx=1.3)
+        sim.build()
+        s = sim.solver
+        s.compute_rates()
+        out.append((s.pair_pass_used, s.n_pairs, s.n_cluster_pairs, _rates(s)))
+    assert out[0][0].startswith("cluster") and out[0][1] == 0 and out[0][2] > 0
+    assert out[1][0] == "scalar" and out[1][1] > 0 and out[1][2] == 0
+    _assert_same(out[0][3], out[1][3], 1e-11)

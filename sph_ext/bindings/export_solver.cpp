@@ -145,7 +145,8 @@ template <int D> void export_dim(py::module_& m) {
             return d; }, "accumulated wall-clock seconds per phase of the rate evaluation")
         .def_property_readonly("nbody", &S::nbody)
         .def("memory_bytes", &S::memory_bytes, "bytes of particle state, work arrays and neighbour list")
-        .def_property_readonly("n_pairs", &S::n_pairs)
+        .def_property_readonly("n_pairs", &S::n_pairs, "listed neighbour entries (full-list count); 0 while the cluster pass runs")
+        .def_property_readonly("n_cluster_pairs", &S::n_cluster_pairs, "listed cluster pairs of the cluster pass (0 without it)")
         .def("energies", [](const S& s) {
             const auto e = s.energies();
             const py::ssize_t nb = static_cast<py::ssize_t>(e.size());

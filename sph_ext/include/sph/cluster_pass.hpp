@@ -36,15 +36,22 @@
 
 namespace sph {
 
-// Whether this CPU can run the cluster pass (AVX2); false where the pass is not compiled.
-inline bool cluster_pass_available() {
+// The instruction set the cluster pass runs with on this CPU: 0 none (not compiled, or no AVX2),
+// 1 AVX2, 2 AVX-512VL (AVX-512F and VL: twice the vector registers for the same 4-lane code).
+inline int cluster_isa() {
 #if SPH_HAVE_CLUSTER_PASS
-    static const bool ok = [] { __builtin_cpu_init(); return __builtin_cpu_supports("avx2") != 0; }();
-    return ok;
+    static const int isa = [] {
+        __builtin_cpu_init();
+        if (!__builtin_cpu_supports("avx2")) return 0;
+        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") ? 2 : 1;
+    }();
+    return isa;
 #else
-    return false;
+    return 0;
 #endif
 }
+inline bool cluster_pass_available() { return cluster_isa() > 0; }
+inline const char* cluster_isa_name() { return cluster_isa() == 2 ? "cluster (AVX-512VL)" : "cluster (AVX2)"; }
 
 // Slots of the per-particle pair accumulators, shared by the scalar and the cluster pass:
 // acceleration, de/dt, AV dissipation, drho sum, max mu, velocity gradient L.
@@ -69,67 +76,182 @@ template <int D> struct ClusterLayout {
     std::vector<std::int32_t> cj;
     std::vector<double> f;            // sorted field copies, ClusterCols<D>::NF columns of n4
 
-    // Sort the particles into clusters and list the cluster pairs that hold a pair of the half
-    // Verlet list (off, nb): every pair that can enter the kernel support before the list's next
-    // rebuild is then in a listed cluster pair.  Clusters are runs of 4 in the order of a grid of
-    // 2 x 2 x 1 (3D), 2 x 2 (2D) or 4 (1D) mean particle spacings, the spacing from the volumes.
-    void build(const double* x, const double* vol, std::size_t np, const std::int64_t* off, const std::int32_t* nb) {
+    // Sort the particles into clusters and list the cluster pairs (J >= I) whose bounding boxes
+    // come closer than rc_factor * max(h of either cluster): with rc_factor = support x (1 + skin),
+    // every pair that the Verlet criterion of the solver lets enter the kernel support before the
+    // next build is in a listed cluster pair (a pair is never closer than its clusters' boxes).
+    // Clusters are runs of 4 in a serpentine order of a grid of 2 x 2 x 1 (3D), 2 x 2 (2D) or 4 (1D)
+    // mean particle spacings (the spacing from the volumes), so that consecutive grid cells touch.
+    // The pairs are found on a grid of cluster centres whose cells are rc + e wide, e a typical
+    // cluster extent; the few clusters wider than e (a run that bridges a gap between bodies) are
+    // tested against every cluster.
+    void build(const double* x, const double* h, const double* vol, std::size_t np, double rc_factor) {
         n = np; n4 = (n + kL - 1) / kL * kL; nc = n4 / kL;
-        double a = 0.0;
-        for (std::size_t i = 0; i < n; ++i) a += std::pow(vol[i], 1.0 / D);
-        a = n ? a / static_cast<double>(n) : 1.0;
+        sort_particles(x, vol);
+        // boxes, their extents and the largest h of each cluster
+        blo_.resize(nc * D); bhi_.resize(nc * D); bh_.resize(nc); ext_.resize(nc);
+        double hmax = 0.0;
+        for (std::size_t I = 0; I < nc; ++I) {
+            double e = 0.0, hm = 0.0;
+            for (int d = 0; d < D; ++d) {
+                double lo = 1e300, hi = -1e300;
+                for (int l = 0; l < kL; ++l) {
+                    const std::int32_t i = perm[kL * I + l];
+                    if (i < 0) continue;
+                    lo = std::min(lo, x[static_cast<std::size_t>(i) * D + d]); hi = std::max(hi, x[static_cast<std::size_t>(i) * D + d]);
+                }
+                blo_[I * D + d] = lo; bhi_[I * D + d] = hi; e = std::max(e, hi - lo);
+            }
+            for (int l = 0; l < kL; ++l) if (perm[kL * I + l] >= 0) hm = std::max(hm, h[perm[kL * I + l]]);
+            bh_[I] = hm; ext_[I] = e; hmax = std::max(hmax, hm);
+        }
+        std::vector<double> es(ext_);
+        const std::size_t q = es.size() * 9 / 10;
+        std::nth_element(es.begin(), es.begin() + static_cast<std::ptrdiff_t>(q), es.end());
+        const double elim = 1.5 * es[q] + 1e-300;
+        const double W = rc_factor * hmax + elim;
+        // grid of the centres of the ordinary clusters (counting sort: ascending I within a cell)
+        double glo[D], glen[D], gw[D]; long gn[D];
+        for (int d = 0; d < D; ++d) {
+            double lo = 1e300, hi = -1e300;
+            for (std::size_t I = 0; I < nc; ++I) { const double c = 0.5 * (blo_[I * D + d] + bhi_[I * D + d]); lo = std::min(lo, c); hi = std::max(hi, c); }
+            glo[d] = lo; glen[d] = hi - lo;
+            gn[d] = std::max(1L, std::min(static_cast<long>(glen[d] / W) + 1, 1L << 20));
+        }
+        std::size_t ncell = 1;
+        for (int d = 0; d < D; ++d) ncell *= static_cast<std::size_t>(gn[d]);
+        while (ncell > 4 * nc + 64) {   // sparse sets of clusters: coarsen
+            ncell = 1;
+            for (int d = 0; d < D; ++d) { gn[d] = std::max(1L, gn[d] / 2); ncell *= static_cast<std::size_t>(gn[d]); }
+        }
+        for (int d = 0; d < D; ++d) gw[d] = std::max(W, glen[d] / static_cast<double>(gn[d]) * (1.0 + 1e-12));
+        std::vector<std::size_t> cstart(ncell + 1, 0);
+        std::vector<std::int32_t> giants;
+        std::vector<std::size_t> cof(nc, ncell);
+        for (std::size_t I = 0; I < nc; ++I) {
+            if (ext_[I] > elim) { giants.push_back(static_cast<std::int32_t>(I)); continue; }
+            std::size_t c = 0;
+            for (int d = 0; d < D; ++d) {
+                const double ctr = 0.5 * (blo_[I * D + d] + bhi_[I * D + d]);
+                const long k = std::min(gn[d] - 1, std::max(0L, static_cast<long>((ctr - glo[d]) / gw[d])));
+                c = c * static_cast<std::size_t>(gn[d]) + static_cast<std::size_t>(k);
+            }
+            cof[I] = c; ++cstart[c + 1];
+        }
+        for (std::size_t c = 0; c < ncell; ++c) cstart[c + 1] += cstart[c];
+        std::vector<std::int32_t> corder(cstart[ncell]);
+        {
+            std::vector<std::size_t> fill(cstart.begin(), cstart.end() - 1);
+            for (std::size_t I = 0; I < nc; ++I) if (cof[I] < ncell) corder[fill[cof[I]]++] = static_cast<std::int32_t>(I);
+        }
+        std::vector<char> giant(nc, 0);
+        for (const auto g : giants) giant[g] = 1;
+        auto close = [&](std::size_t I, std::size_t J) {
+            double d2 = 0.0;
+            for (int d = 0; d < D; ++d) {
+                const double gap = std::max(0.0, std::max(blo_[J * D + d] - bhi_[I * D + d], blo_[I * D + d] - bhi_[J * D + d]));
+                d2 += gap * gap;
+            }
+            const double rc = rc_factor * std::max(bh_[I], bh_[J]);
+            return d2 < rc * rc;
+        };
+        // rows, one per cluster: itself first, then the listed J > I in ascending order; an ordinary
+        // cluster searches the 3^D cells around its own, a giant the cells its extent can reach
+        // (its pairs with ordinary J < G are then added to row J), giant pairs are tested directly
+        std::vector<std::int64_t> cnt(nc + 1, 0);
+        auto& rows = rows_;
+        rows.resize(nc);
+        std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> back(giants.size());   // (J, G), J < G
+        auto search = [&](std::size_t I, long reach, std::vector<std::int32_t>& row, std::vector<std::pair<std::int32_t, std::int32_t>>* below) {
+            long lo[D], hi[D], k[D], ci[D];
+            for (int d = 0; d < D; ++d) {
+                const double ctr = 0.5 * (blo_[I * D + d] + bhi_[I * D + d]);
+                ci[d] = std::min(gn[d] - 1, std::max(0L, static_cast<long>((ctr - glo[d]) / gw[d])));
+                lo[d] = std::max(0L, ci[d] - reach); hi[d] = std::min(gn[d] - 1, ci[d] + reach); k[d] = lo[d];
+            }
+            while (true) {
+                std::size_t c = 0;
+                for (int d = 0; d < D; ++d) c = c * static_cast<std::size_t>(gn[d]) + static_cast<std::size_t>(k[d]);
+                const auto b = corder.begin() + static_cast<std::ptrdiff_t>(cstart[c]), e = corder.begin() + static_cast<std::ptrdiff_t>(cstart[c + 1]);
+                for (auto it = below ? b : std::upper_bound(b, e, static_cast<std::int32_t>(I)); it != e; ++it) {
+                    if (!close(I, static_cast<std::size_t>(*it))) continue;
+                    if (static_cast<std::size_t>(*it) > I) row.push_back(*it);
+                    else if (below) below->push_back({*it, static_cast<std::int32_t>(I)});
+                }
+                int d = D - 1;
+                while (d >= 0) { if (++k[d] <= hi[d]) break; k[d] = lo[d]; --d; }
+                if (d < 0) break;
+            }
+        };
+        #pragma omp parallel for schedule(dynamic, 64) if (nc > 256)
+        for (long long II = 0; II < static_cast<long long>(nc); ++II) {
+            const std::size_t I = static_cast<std::size_t>(II);
+            std::vector<std::int32_t>& row = rows[I];
+            row.clear();
+            if (!giant[I]) search(I, 1, row, nullptr);
+        }
+        #pragma omp parallel for schedule(dynamic, 1) if (giants.size() > 8)
+        for (long long gg = 0; gg < static_cast<long long>(giants.size()); ++gg) {
+            const std::size_t G = static_cast<std::size_t>(giants[gg]);
+            long reach = 1;
+            for (int d = 0; d < D; ++d) reach = std::max(reach, static_cast<long>(std::ceil((rc_factor * hmax + 0.5 * (ext_[G] + elim)) / gw[d])));
+            search(G, reach, rows[G], &back[gg]);
+            for (const auto g2 : giants) if (static_cast<std::size_t>(g2) > G && close(G, static_cast<std::size_t>(g2))) rows[G].push_back(g2);
+        }
+        for (const auto& bl : back) for (const auto& jg : bl) rows[jg.first].push_back(jg.second);
+        #pragma omp parallel for schedule(static) if (nc > 256)
+        for (long long II = 0; II < static_cast<long long>(nc); ++II) {
+            auto& row = rows[static_cast<std::size_t>(II)];
+            std::sort(row.begin(), row.end());
+            cnt[II + 1] = static_cast<std::int64_t>(row.size()) + 1;
+        }
+        for (std::size_t I = 0; I < nc; ++I) cnt[I + 1] += cnt[I];
+        coff = cnt;
+        cj.resize(static_cast<std::size_t>(coff[nc]));
+        #pragma omp parallel for schedule(static) if (nc > 256)
+        for (long long II = 0; II < static_cast<long long>(nc); ++II) {
+            const std::size_t I = static_cast<std::size_t>(II);
+            std::int32_t* o = cj.data() + coff[I];
+            *o++ = static_cast<std::int32_t>(I);
+            std::copy(rows[I].begin(), rows[I].end(), o);
+        }
+        n_giants = giants.size();
+        f.resize(static_cast<std::size_t>(ClusterCols<D>::NF) * n4);
+    }
+    std::size_t n_giants = 0;   // clusters of the last build tested against every cluster
+
+  private:
+    std::vector<double> blo_, bhi_, bh_, ext_;
+    std::vector<std::vector<std::int32_t>> rows_;
+    // perm / slot: runs of 4 in the serpentine order of the fine grid
+    void sort_particles(const double* x, const double* vol) {
+        double vm = 0.0;
+        for (std::size_t i = 0; i < n; ++i) vm += vol[i];
+        const double a = n ? std::pow(vm / static_cast<double>(n), 1.0 / D) : 1.0;
         double lo[D], w[D];
-        std::uint64_t ncell[D];
+        std::uint64_t nf[D];
         for (int d = 0; d < D; ++d) {
             lo[d] = 1e300; double hi = -1e300;
             for (std::size_t i = 0; i < n; ++i) { lo[d] = std::min(lo[d], x[i * D + d]); hi = std::max(hi, x[i * D + d]); }
             w[d] = (D == 1 ? 4.0 : (D == 3 && d == 2 ? 1.0 : 2.0)) * a;
-            ncell[d] = static_cast<std::uint64_t>(std::max(0.0, (hi - lo[d]) / w[d])) + 1;
+            nf[d] = static_cast<std::uint64_t>(std::min(std::max(0.0, (hi - lo[d]) / w[d]), 1e6)) + 1;
         }
         std::vector<std::pair<std::uint64_t, std::int32_t>> key(n);
         for (std::size_t i = 0; i < n; ++i) {
             std::uint64_t k = 0;
             for (int d = 0; d < D; ++d) {
-                const std::uint64_t c = std::min(ncell[d] - 1, static_cast<std::uint64_t>(std::max(0.0, (x[i * D + d] - lo[d]) / w[d])));
-                k = k * ncell[d] + c;
+                std::uint64_t c = std::min(nf[d] - 1, static_cast<std::uint64_t>(std::max(0.0, (x[i * D + d] - lo[d]) / w[d])));
+                if (k & 1) c = nf[d] - 1 - c;   // serpentine: odd rows run backwards
+                k = k * nf[d] + c;
             }
             key[i] = {k, static_cast<std::int32_t>(i)};
         }
         std::sort(key.begin(), key.end());
         perm.assign(n4, -1); slot.resize(n);
         for (std::size_t s = 0; s < n; ++s) { perm[s] = key[s].second; slot[key[s].second] = static_cast<std::int32_t>(s); }
-        // cluster pairs, bucketed by the smaller cluster index, duplicates removed with a stamp
-        std::vector<std::int64_t> cnt(nc + 1, 0);
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::int32_t ci = slot[i] / kL;
-            for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
-                const std::int32_t cjj = slot[nb[q]] / kL;
-                if (cjj != ci) ++cnt[static_cast<std::size_t>(std::min(ci, cjj)) + 1];
-            }
-        }
-        for (std::size_t I = 0; I < nc; ++I) cnt[I + 1] += cnt[I];
-        std::vector<std::int32_t> tmp(static_cast<std::size_t>(cnt[nc]));
-        std::vector<std::int64_t> fill(cnt.begin(), cnt.end() - 1);
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::int32_t ci = slot[i] / kL;
-            for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
-                const std::int32_t cjj = slot[nb[q]] / kL;
-                if (cjj != ci) tmp[fill[std::min(ci, cjj)]++] = std::max(ci, cjj);
-            }
-        }
-        std::vector<std::int32_t> stamp(nc, -1);
-        coff.assign(nc + 1, 0); cj.clear(); cj.reserve(nc * 16);
-        for (std::size_t I = 0; I < nc; ++I) {
-            const std::int32_t iI = static_cast<std::int32_t>(I);
-            cj.push_back(iI);
-            const std::size_t row = cj.size();
-            for (std::int64_t q = cnt[I]; q < cnt[I + 1]; ++q)
-                if (stamp[tmp[q]] != iI) { stamp[tmp[q]] = iI; cj.push_back(tmp[q]); }
-            std::sort(cj.begin() + static_cast<std::ptrdiff_t>(row), cj.end());
-            coff[I + 1] = static_cast<std::int64_t>(cj.size());
-        }
-        f.assign(static_cast<std::size_t>(ClusterCols<D>::NF) * n4, 0.0);
     }
+
+  public:
     double* col(int k) { return f.data() + static_cast<std::size_t>(k) * n4; }
     const double* col(int k) const { return f.data() + static_cast<std::size_t>(k) * n4; }
     // Fill the padding slots of the last cluster: far away, massless, out of every support.
@@ -167,117 +289,22 @@ SPH_AVX2 double hmax(v4d a) { return std::max(std::max(a[0], a[1]), std::max(a[2
 #undef SPH_AVX2
 }  // namespace simd
 
-// Row I of the cluster-pair list: every particle of cluster I against the clusters J of its row.
-// out: the thread's accumulators, PairSlots<D>::KC columns of n4 in sorted order (added to).
-// ART: artificial stress on; MULTI: the system has more than one body and no interbody coupling.
-template <int D, class K, bool ART, bool MULTI>
-__attribute__((target("avx2"))) void cluster_row(const ClusterLayout<D>& cl, const ClusterPassParams& cp, std::size_t I,
-                                                 double* out) {
-    using namespace simd;
-    using C = ClusterCols<D>;
-    using S = PairSlots<D>;
-    const std::size_t n4 = cl.n4;
-    const double* F = cl.f.data();
-    auto col = [&](int k) { return F + static_cast<std::size_t>(k) * n4; };
-    auto oc = [&](int k) { return out + static_cast<std::size_t>(k) * n4; };
-    const v4d zero = splat(0.0), sig = splat(K::sigma()), sup2 = splat(cp.sup2);
-    const v4d lane = {0.0, 1.0, 2.0, 3.0};
-    for (int ii = 0; ii < 4; ++ii) {
-        const std::size_t si = 4 * I + ii;
-        if (cl.perm[si] < 0) continue;
-        v4d xi[D], vi[D], Ai[D * D], Ri[D * D];
-        for (int d = 0; d < D; ++d) { xi[d] = splat(col(C::X + d)[si]); vi[d] = splat(col(C::V + d)[si]); }
-        for (int k = 0; k < D * D; ++k) { Ai[k] = splat(col(C::A + k)[si]); if constexpr (ART) Ri[k] = splat(col(C::R + k)[si]); }
-        const v4d hi = splat(col(C::H)[si]), Vi = splat(col(C::VOL)[si]), mi = splat(col(C::MS)[si]);
-        const v4d rhoi = splat(col(C::RHO)[si]), csi = splat(col(C::CS)[si]), bi = splat(col(C::BODY)[si]), ppi = splat(col(C::PP)[si]);
-        const v4d iiv = splat(static_cast<double>(ii));
-        v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero;
-        for (int d = 0; d < D; ++d) acc[d] = zero;
-        for (int k = 0; k < D * D; ++k) L[k] = zero;
-        for (std::int64_t q = cl.coff[I]; q < cl.coff[I + 1]; ++q) {
-            const std::size_t sj = 4 * static_cast<std::size_t>(cl.cj[q]);
-            v4d dx[D];
-            v4d r2 = zero;
-            for (int d = 0; d < D; ++d) { dx[d] = xi[d] - load(col(C::X + d) + sj); r2 += dx[d] * dx[d]; }
-            const v4d hij = 0.5 * (hi + load(col(C::H) + sj));
-            v4i msk = r2 < sup2 * hij * hij;
-            if (sj == 4 * I) msk &= lane > iiv;   // own cluster: each pair once
-            if (!any(msk)) continue;
-            const v4d ih = 1.0 / hij, r = vsqrt(r2);
-            v4d fq, dfq;
-            K::f_dfq(r * ih, fq, dfq);
-            const v4d sk = sig * ipow<D>(ih);
-            const v4d wv = sk * fq;
-            const v4d dwr = keep(msk, sk * ih * ih * dfq);   // (dW/dr)/r, zero outside the support
-            // masked lanes carry exact zeros, also where a neighbour outside the support holds a NaN
-            // (the scalar pass never looks at such a pair: the first bad particle stays the one named)
-            v4d g[D], vij[D];
-            v4d vg = zero, vx = zero;
-            for (int d = 0; d < D; ++d) {
-                g[d] = dx[d] * dwr;
-                vij[d] = keep(msk, vi[d] - load(col(C::V + d) + sj));
-                vg += vij[d] * g[d];
-                vx += vij[d] * dx[d];
-            }
-            const v4d Vj = keep(msk, load(col(C::VOL) + sj)), mj = keep(msk, load(col(C::MS) + sj));
-            drho += Vj * vg;
-            store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vi * vg);
-            v4i same = msk | ~msk;   // all lanes
-            if constexpr (MULTI) same = bi == load(col(C::BODY) + sj);
-            const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
-            for (int a = 0; a < D; ++a)
-                for (int b = 0; b < D; ++b) {
-                    const v4d o = vij[a] * g[b];
-                    L[a * D + b] -= o * Vjs;
-                    double* p = oc(S::kL + a * D + b) + sj;
-                    store(p, load(p) - o * Vis);
-                }
-            // Monaghan AV for approaching pairs (vx < 0)
-            const v4i appr = msk & (vx < zero);
-            const v4d mu = keep(appr, hij * vx / (r2 + cp.eta2 * hij * hij));
-            const v4d cij = 0.5 * (csi + load(col(C::CS) + sj)), rij = 0.5 * (rhoi + load(col(C::RHO) + sj));
-            const v4d Pi = keep(appr, (-cp.alpha * cij * mu + cp.beta * mu * mu) / rij);
-            mumax = vmax(mumax, -mu);
-            store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
-            // stress term T = sigma_i/rho_i^2 + sigma_j/rho_j^2 (+ artificial stress) within a body
-            v4d T[D * D];
-            for (int k = 0; k < D * D; ++k) T[k] = Ai[k] + load(col(C::A + k) + sj);
-            if constexpr (ART) {
-                const v4d ratio = wv * ipow<D>(hij) / cp.wdp1;   // W(r, h_ij) / W(dp, h_ij)
-                v4d fa = splat(1.0);
-                for (int t = 0; t < cp.n_art; ++t) fa *= ratio;
-                for (int k = 0; k < D * D; ++k) T[k] += (Ri[k] + load(col(C::R + k) + sj)) * fa;
-            }
-            if constexpr (MULTI) {
-                if (!all(same | ~msk)) {   // across a body interface: compression only
-                    const v4d pp = -(ppi + load(col(C::PP) + sj));
-                    for (int a = 0; a < D; ++a)
-                        for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
-                }
-            }
-            v4d w = -Pi * vg;
-            for (int a = 0; a < D; ++a) {
-                v4d tg = zero;
-                for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
-                tg = keep(msk, tg);
-                const v4d Fa = tg - g[a] * Pi;
-                acc[a] += Fa * mj;
-                double* p = oc(S::kA + a) + sj;
-                store(p, load(p) - Fa * mi);
-                w += vij[a] * tg;
-            }
-            de -= 0.5 * mj * w;
-            store(oc(S::kDE) + sj, load(oc(S::kDE) + sj) - 0.5 * mi * w);
-            eav += 0.5 * mj * Pi * vg;
-            store(oc(S::kEAV) + sj, load(oc(S::kEAV) + sj) + 0.5 * mi * Pi * vg);
-        }
-        for (int d = 0; d < D; ++d) oc(S::kA + d)[si] += hsum(acc[d]);
-        oc(S::kDE)[si] += hsum(de);
-        oc(S::kEAV)[si] += hsum(eav);
-        oc(S::kDRHO)[si] += hsum(drho);
-        oc(S::kMU)[si] = std::max(oc(S::kMU)[si], hmax(mumax));
-        for (int k = 0; k < D * D; ++k) oc(S::kL + k)[si] += hsum(L[k]);
-    }
+// The row function, written once in cluster_row.inc and compiled twice: for AVX2 (16 vector
+// registers) and for AVX-512VL (the same 4-lane vectors, 32 registers: fewer spills of the 16
+// accumulators; the same instructions otherwise, so the same bits).
+#define SPH_ROW_NAME cluster_row_avx2
+#define SPH_ROW_TARGET "avx2"
+#include "cluster_row.inc"
+#define SPH_ROW_NAME cluster_row_avx512
+#define SPH_ROW_TARGET "avx2,avx512f,avx512vl"
+#include "cluster_row.inc"
+
+// The row function for this CPU (nullptr without AVX2) and its name.
+template <int D, class K, bool ART, bool MULTI> auto cluster_row_for_cpu() {
+    using Row = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
+    const int isa = cluster_isa();
+    return isa == 2 ? static_cast<Row>(&cluster_row_avx512<D, K, ART, MULTI>)
+                    : isa == 1 ? static_cast<Row>(&cluster_row_avx2<D, K, ART, MULTI>) : static_cast<Row>(nullptr);
 }
 #endif
 

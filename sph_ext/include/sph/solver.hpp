@@ -97,7 +97,7 @@ template <int D> class Solver {
     double time = 0.0, dt = 0.0;
     long steps = 0;
     std::string dt_limiter = "none";
-    std::string pair_pass_used = "none";   // "cluster (AVX2)" or "scalar": the pass of the last rate evaluation
+    std::string pair_pass_used = "none";   // "cluster (AVX2)", "cluster (AVX-512VL)" or "scalar": the pass of the last rate evaluation
     double energy_drift = 0.0;
     long rebuilds = 0;  // neighbour-list builds so far
     // wall-clock seconds spent per phase: pressure, neighbours, pass B, pass C, contact+powers, integrate
@@ -121,8 +121,11 @@ template <int D> class Solver {
         add(cbuf_); add(cluster_.f); add(cluster_.perm); add(cluster_.slot); add(cluster_.coff); add(cluster_.cj);
         return b;
     }
-    // Listed (Verlet) neighbour entries counted in both directions, i.e. the size of the full list.
+    // Listed (Verlet) neighbour entries counted in both directions, i.e. the size of the full list;
+    // 0 while the cluster pass runs (it lists cluster pairs: n_cluster_pairs).
     std::size_t n_pairs() const { return 2 * nbr_.size(); }
+    // Listed cluster pairs (J >= I, 4 x 4 particle pairs each) of the cluster pass; 0 without it.
+    std::size_t n_cluster_pairs() const { return cluster_list_ ? cluster_.cj.size() : 0; }
 
     void initialize() {
         const std::size_t n = s.n;
@@ -320,7 +323,7 @@ template <int D> class Solver {
     const std::vector<std::int64_t>& nbr_offsets() const { return off_; }
     const std::vector<std::int32_t>& nbr_indices() const { return nbr_; }
     // Full CSR lists (both directions, rows sorted by j) expanded from the half Verlet list;
-    // empty before the first rate evaluation.
+    // empty before the first rate evaluation and while the cluster pass runs.
     void full_neighbor_csr(std::vector<std::int64_t>& off, std::vector<std::int32_t>& idx) const {
         off.clear(); idx.clear();
         if (off_.size() != s.n + 1) return;
@@ -379,17 +382,27 @@ template <int D> class Solver {
             box.has_box = true;
             for (int d = 0; d < D; ++d) { box.lo[d] = P.box_lo[d]; box.hi[d] = P.box_hi[d]; box.periodic[d] = P.periodic[d]; }
         }
-        if (need_rebuild(box)) {
+        // the cluster pass (cluster_pass.hpp) lists cluster pairs instead of the Verlet list
+        const bool extra = P.kernel_correction || P.xsph_eps > 0.0 || P.heat;
+        const bool clustered = fused && !extra && !anyper && P.cluster_pass && (!fc.art || fc.n_int) && cluster_pass_available();
+        const bool kind_changed = clustered != cluster_list_;
+        if (need_rebuild(box) || kind_changed) {
             const double sup = ker.support() * (1.0 + P.neighbor_skin);
-            cl_.build(s.x.data(), n, sup * hmax, box);
-            const double* hh = s.h.data();
-            cl_.csr_half_if(off_, nbr_, [&](std::size_t i, std::size_t j, double r2) {
-                const double rc = 0.5 * sup * (hh[i] + hh[j]);
-                return r2 < rc * rc;
-            });
+            cluster_list_ = clustered;
+            if (clustered) {
+                cluster_.build(s.x.data(), s.h.data(), vol_.data(), n, sup);
+                off_.assign(n + 1, 0); nbr_.clear(); maxrow_ = 0;   // no particle list: n_pairs() is 0
+            } else {
+                cl_.build(s.x.data(), n, sup * hmax, box);
+                const double* hh = s.h.data();
+                cl_.csr_half_if(off_, nbr_, [&](std::size_t i, std::size_t j, double r2) {
+                    const double rc = 0.5 * sup * (hh[i] + hh[j]);
+                    return r2 < rc * rc;
+                });
+                maxrow_ = 0;
+                for (std::size_t i = 0; i < n; ++i) maxrow_ = std::max(maxrow_, static_cast<std::size_t>(off_[i + 1] - off_[i]));
+            }
             xref_ = s.x; href_ = s.h;
-            maxrow_ = 0;
-            for (std::size_t i = 0; i < n; ++i) maxrow_ = std::max(maxrow_, static_cast<std::size_t>(off_[i + 1] - off_[i]));
             hmin_b_ = 1e300;
             for (std::size_t i = 0; i < n; ++i) hmin_b_ = std::min(hmin_b_, s.h[i]);
             ++rebuilds;
@@ -397,14 +410,12 @@ template <int D> class Solver {
         const std::size_t nnz = nbr_.size();
         if (!fused) { pw_.resize(nnz); pdw_.resize(nnz); }
         const int nt = num_threads();
-        const bool extra = P.kernel_correction || P.xsph_eps > 0.0 || P.heat;
         bufc_.resize(static_cast<std::size_t>(nt) * n * KC);
         bufx_.resize(extra ? static_cast<std::size_t>(nt) * n * KX : 0);
         lap(1);
         // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat (+ momentum and energy when fused)
         const bool cubic = P.kernel == KernelKind::CubicSpline;
-        const bool clustered = fused && !extra && !anyper && P.cluster_pass && (!fc.art || fc.n_int) && cluster_pass_available();
-        pair_pass_used = clustered ? "cluster (AVX2)" : "scalar";
+        pair_pass_used = clustered ? cluster_isa_name() : "scalar";
         if (clustered) {
             if (cubic) cluster_pass<CubicSpline<D>>(fc); else cluster_pass<WendlandC2<D>>(fc);
         } else if (fused) {
@@ -761,10 +772,6 @@ template <int D> class Solver {
         const std::size_t n = s.n;
         const auto& P = params;
         auto& cl = cluster_;
-        if (cluster_stamp_ != rebuilds || cl.n != n) {
-            cl.build(s.x.data(), vol_.data(), n, off_.data(), nbr_.data());
-            cluster_stamp_ = rebuilds;
-        }
         using C = ClusterCols<D>;
         const std::size_t n4 = cl.n4;
         const bool art = fc.art;
@@ -785,9 +792,8 @@ template <int D> class Solver {
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
         cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
         const bool multi = nbody_ > 1 && !P.interbody_coupling;
-        using Row = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
-        const Row row = art ? (multi ? &cluster_row<D, K, true, true> : &cluster_row<D, K, true, false>)
-                            : (multi ? &cluster_row<D, K, false, true> : &cluster_row<D, K, false, false>);
+        const auto row = art ? (multi ? cluster_row_for_cpu<D, K, true, true>() : cluster_row_for_cpu<D, K, true, false>())
+                             : (multi ? cluster_row_for_cpu<D, K, false, true>() : cluster_row_for_cpu<D, K, false, false>());
         const std::size_t blk = static_cast<std::size_t>(KC) * n4;
         cbuf_.resize(static_cast<std::size_t>(num_threads()) * blk);
         int team = 1;
@@ -1015,8 +1021,8 @@ template <int D> class Solver {
     std::vector<double> pw_, pdw_;              // per listed pair (non-fused passes): W, (dW/dr)/r
     std::vector<double> bufc_, bufx_;           // per-thread pair accumulators (see KC, KX)
     int team_ = 1;                              // threads of the last pair pass
-    ClusterLayout<D> cluster_;                  // cluster-pair form of the list (cluster_pass)
-    long cluster_stamp_ = -1;                   // the list build it belongs to
+    ClusterLayout<D> cluster_;                  // cluster-pair list of the cluster pass
+    bool cluster_list_ = false;                 // the last list build made cluster_ (not off_ / nbr_)
     std::vector<double> cbuf_;                  // per-thread sums of the cluster pass, sorted order
     std::size_t maxrow_ = 0;                    // longest row of the half list
     std::vector<double> vol_;                    // per particle m / rho

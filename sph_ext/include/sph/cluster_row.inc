@@ -1,0 +1,117 @@
+// Body of the cluster-pass row function, included by cluster_pass.hpp once per instruction set
+// with SPH_ROW_NAME (the function's name) and SPH_ROW_TARGET (its GCC target) defined; no include
+// guard on purpose.  Inside namespace sph, with the simd helpers of cluster_pass.hpp.
+// Row I of the cluster-pair list: every particle of cluster I against the clusters J of its row.
+// out: the thread's accumulators, PairSlots<D>::KC columns of n4 in sorted order (added to).
+// ART: artificial stress on; MULTI: the system has more than one body and no interbody coupling.
+template <int D, class K, bool ART, bool MULTI>
+__attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>& cl, const ClusterPassParams& cp, std::size_t I,
+                                                 double* out) {
+    using namespace simd;
+    using C = ClusterCols<D>;
+    using S = PairSlots<D>;
+    const std::size_t n4 = cl.n4;
+    const double* F = cl.f.data();
+    auto col = [&](int k) { return F + static_cast<std::size_t>(k) * n4; };
+    auto oc = [&](int k) { return out + static_cast<std::size_t>(k) * n4; };
+    const v4d zero = splat(0.0), sig = splat(K::sigma()), sup2 = splat(cp.sup2);
+    const v4d lane = {0.0, 1.0, 2.0, 3.0};
+    for (int ii = 0; ii < 4; ++ii) {
+        const std::size_t si = 4 * I + ii;
+        if (cl.perm[si] < 0) continue;
+        v4d xi[D], vi[D], Ai[D * D], Ri[D * D];
+        for (int d = 0; d < D; ++d) { xi[d] = splat(col(C::X + d)[si]); vi[d] = splat(col(C::V + d)[si]); }
+        for (int k = 0; k < D * D; ++k) { Ai[k] = splat(col(C::A + k)[si]); if constexpr (ART) Ri[k] = splat(col(C::R + k)[si]); }
+        const v4d hi = splat(col(C::H)[si]), Vi = splat(col(C::VOL)[si]), mi = splat(col(C::MS)[si]);
+        const v4d rhoi = splat(col(C::RHO)[si]), csi = splat(col(C::CS)[si]), bi = splat(col(C::BODY)[si]), ppi = splat(col(C::PP)[si]);
+        const v4d iiv = splat(static_cast<double>(ii));
+        v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero;
+        for (int d = 0; d < D; ++d) acc[d] = zero;
+        for (int k = 0; k < D * D; ++k) L[k] = zero;
+        for (std::int64_t q = cl.coff[I]; q < cl.coff[I + 1]; ++q) {
+            const std::size_t sj = 4 * static_cast<std::size_t>(cl.cj[q]);
+            v4d dx[D];
+            v4d r2 = zero;
+            for (int d = 0; d < D; ++d) { dx[d] = xi[d] - load(col(C::X + d) + sj); r2 += dx[d] * dx[d]; }
+            const v4d hij = 0.5 * (hi + load(col(C::H) + sj));
+            v4i msk = r2 < sup2 * hij * hij;
+            if (sj == 4 * I) msk &= lane > iiv;   // own cluster: each pair once
+            if (!any(msk)) continue;
+            const v4d ih = 1.0 / hij, r = vsqrt(r2);
+            v4d fq, dfq;
+            K::f_dfq(r * ih, fq, dfq);
+            const v4d sk = sig * ipow<D>(ih);
+            const v4d wv = sk * fq;
+            const v4d dwr = keep(msk, sk * ih * ih * dfq);   // (dW/dr)/r, zero outside the support
+            // masked lanes carry exact zeros, also where a neighbour outside the support holds a NaN
+            // (the scalar pass never looks at such a pair: the first bad particle stays the one named)
+            v4d g[D], vij[D];
+            v4d vg = zero, vx = zero;
+            for (int d = 0; d < D; ++d) {
+                g[d] = dx[d] * dwr;
+                vij[d] = keep(msk, vi[d] - load(col(C::V + d) + sj));
+                vg += vij[d] * g[d];
+                vx += vij[d] * dx[d];
+            }
+            const v4d Vj = keep(msk, load(col(C::VOL) + sj)), mj = keep(msk, load(col(C::MS) + sj));
+            drho += Vj * vg;
+            store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vi * vg);
+            v4i same = msk | ~msk;   // all lanes
+            if constexpr (MULTI) same = bi == load(col(C::BODY) + sj);
+            const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
+            for (int a = 0; a < D; ++a)
+                for (int b = 0; b < D; ++b) {
+                    const v4d o = vij[a] * g[b];
+                    L[a * D + b] -= o * Vjs;
+                    double* p = oc(S::kL + a * D + b) + sj;
+                    store(p, load(p) - o * Vis);
+                }
+            // Monaghan AV for approaching pairs (vx < 0)
+            const v4i appr = msk & (vx < zero);
+            const v4d mu = keep(appr, hij * vx / (r2 + cp.eta2 * hij * hij));
+            const v4d cij = 0.5 * (csi + load(col(C::CS) + sj)), rij = 0.5 * (rhoi + load(col(C::RHO) + sj));
+            const v4d Pi = keep(appr, (-cp.alpha * cij * mu + cp.beta * mu * mu) / rij);
+            mumax = vmax(mumax, -mu);
+            store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
+            // stress term T = sigma_i/rho_i^2 + sigma_j/rho_j^2 (+ artificial stress) within a body
+            v4d T[D * D];
+            for (int k = 0; k < D * D; ++k) T[k] = Ai[k] + load(col(C::A + k) + sj);
+            if constexpr (ART) {
+                const v4d ratio = wv * ipow<D>(hij) / cp.wdp1;   // W(r, h_ij) / W(dp, h_ij)
+                v4d fa = splat(1.0);
+                for (int t = 0; t < cp.n_art; ++t) fa *= ratio;
+                for (int k = 0; k < D * D; ++k) T[k] += (Ri[k] + load(col(C::R + k) + sj)) * fa;
+            }
+            if constexpr (MULTI) {
+                if (!all(same | ~msk)) {   // across a body interface: compression only
+                    const v4d pp = -(ppi + load(col(C::PP) + sj));
+                    for (int a = 0; a < D; ++a)
+                        for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
+                }
+            }
+            v4d w = -Pi * vg;
+            for (int a = 0; a < D; ++a) {
+                v4d tg = zero;
+                for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
+                tg = keep(msk, tg);
+                const v4d Fa = tg - g[a] * Pi;
+                acc[a] += Fa * mj;
+                double* p = oc(S::kA + a) + sj;
+                store(p, load(p) - Fa * mi);
+                w += vij[a] * tg;
+            }
+            de -= 0.5 * mj * w;
+            store(oc(S::kDE) + sj, load(oc(S::kDE) + sj) - 0.5 * mi * w);
+            eav += 0.5 * mj * Pi * vg;
+            store(oc(S::kEAV) + sj, load(oc(S::kEAV) + sj) + 0.5 * mi * Pi * vg);
+        }
+        for (int d = 0; d < D; ++d) oc(S::kA + d)[si] += hsum(acc[d]);
+        oc(S::kDE)[si] += hsum(de);
+        oc(S::kEAV)[si] += hsum(eav);
+        oc(S::kDRHO)[si] += hsum(drho);
+        oc(S::kMU)[si] = std::max(oc(S::kMU)[si], hmax(mumax));
+        for (int k = 0; k < D * D; ++k) oc(S::kL + k)[si] += hsum(L[k]);
+    }
+}
+#undef SPH_ROW_NAME
+#undef SPH_ROW_TARGET
