@@ -9,8 +9,9 @@ host, CPU count, load average before and after, git commit, versions and every r
                                                    [--skin F] [--out FILE] [--core PATH/_core.so]
                                                    [--passes cluster scalar]
 
---passes measures the cluster-pair pass (sph/cluster_pass.hpp, AVX2, the solver's default where the
-CPU has it) and the scalar pair pass side by side, alternating, in the same process.
+--passes measures the cluster-pair pass (sph/cluster_pass.hpp, the solver's default where the CPU
+has AVX2; "cluster" = the best instruction set the CPU has, "cluster-avx2" = AVX2 even where
+AVX-512VL is there) and the scalar pair pass side by side, alternating, in the same process.
 
 --core loads another build of sph_ext._core (e.g. a saved copy of an earlier build) so that two
 builds can be compared under the same machine load.
@@ -36,9 +37,10 @@ sys.path.insert(0, HERE)
 from _results import cpu_model, preload_core, write_result  # noqa: E402
 
 
-def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None, cluster: bool = True):
+def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None, cluster: bool = True,
+          cluster_isa: int = 0):
     dx = 2e-6
-    opts = {"cluster_pass": cluster}
+    opts = {"cluster_pass": cluster, "cluster_isa": cluster_isa}
     if skin is not None:
         opts["neighbor_skin"] = skin
     sim = sx.Simulation(3, kernel="wendland", av_alpha=1.0, av_beta=2.0, **opts)
@@ -59,10 +61,10 @@ def _neighbours_in_support(sx, s) -> float:
 
 
 def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float,
-            skin: float | None = None, cluster: bool = True) -> dict:
+            skin: float | None = None, cluster: bool = True, cluster_isa: int = 0) -> dict:
     core.set_num_threads(threads)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    sim = build(sx, M, n_side, h_over_dx, skin=skin, cluster=cluster)
+    sim = build(sx, M, n_side, h_over_dx, skin=skin, cluster=cluster, cluster_isa=cluster_isa)
     s = sim.solver
     s.run_steps(2)  # warm-up (allocations)
     t_before = dict(s.timers)
@@ -75,7 +77,8 @@ def measure(sx, M, core, n_side: int, steps: int, threads: int, h_over_dx: float
         "particle_steps_per_s": s.n * steps / wall,
         "cpu_s": cpu,
         "particle_steps_per_cpu_s": s.n * steps / cpu,  # robust to other jobs on a shared machine
-        "listed_pairs_per_particle": s.n_pairs / s.n,   # Verlet list incl. skin (full or half list: see the solver)
+        "listed_pairs_per_particle": s.n_pairs / s.n,   # Verlet list incl. skin (0 with the cluster pass)
+        "cluster_pairs": s.n_cluster_pairs,              # the cluster pass's list (4 x 4 lanes each)
         "neighbours_per_particle": _neighbours_in_support(sx, s),
         "neighbour_rebuilds": s.rebuilds,
         "neighbor_skin": sim.params.neighbor_skin,
@@ -106,7 +109,7 @@ def main():
     ap.add_argument("--out", default=None, help="output file (default: a new benchmarks/results/sph_throughput-<UTC>.json)")
     ap.add_argument("--core", default=None, help="path of another sph_ext._core build to measure")
     ap.add_argument("--label", default="", help="free text stored in the results (e.g. 'baseline')")
-    ap.add_argument("--passes", nargs="+", choices=["cluster", "scalar"], default=["cluster", "scalar"],
+    ap.add_argument("--passes", nargs="+", choices=["cluster", "cluster-avx2", "scalar"], default=["cluster", "scalar"],
                     help="pair passes to measure (alternated within each repetition)")
     a = ap.parse_args()
     if a.core:
@@ -130,10 +133,12 @@ def main():
            "target_particle_steps_per_s": 1.5e6,
            "runs": []}
     res["cluster_pass_available"] = bool(_core.cluster_pass_available())
+    res["cluster_isa_of_this_cpu"] = {0: "none", 1: "AVX2", 2: "AVX-512VL"}[_core.cluster_isa()]
     for th in a.threads:
         for rep in range(a.reps):
           for ps in a.passes:
-            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx, a.skin, cluster=ps == "cluster")
+            r = measure(sx, M, _core, a.n, a.steps, th, a.h_over_dx, a.skin, cluster=ps != "scalar",
+                        cluster_isa=1 if ps == "cluster-avx2" else 0)
             r["rep"] = rep
             r["requested_pass"] = ps
             r["load_average"] = os.getloadavg()

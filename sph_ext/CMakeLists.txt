@@ -30,10 +30,12 @@ target_link_libraries(_core PRIVATE OpenMP::OpenMP_CXX)
 
 # Portable optimisation: x86-64-v2 (SSE4.2/POPCNT) runs on every CI machine; never -march=native.
 set(SPH_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "architecture flags for the SPH core")
-# -fno-math-errno -fno-trapping-math change no floating-point value (no reassociation, no FMA
-# contraction in ISO C++ mode): they let the compiler vectorise the kernel loop of the pair pass
-# (std::sqrt without the errno branch, selects instead of branches).  AVX2 (x86-64-v3) was measured
-# to give no gain over x86-64-v2 for the pair pass, so the portable level stays.
+# -fno-math-errno -fno-trapping-math change no floating-point value (no reassociation; x86-64-v2
+# has no FMA to contract into): they let the compiler vectorise the kernel loop of the pair pass
+# (std::sqrt without the errno branch, selects instead of branches).  The scalar pair pass gains
+# nothing from AVX2 (measured), so the portable level stays; the cluster pass
+# (include/sph/cluster_pass.hpp) compiles its row function for AVX2 + FMA and AVX-512VL through
+# GCC target attributes and picks one at run time.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_core PRIVATE $<$<CONFIG:Release>:-O3> ${SPH_ARCH_FLAGS} -fno-math-errno -fno-trapping-math
                          -Wall -Wextra -Wno-unused-parameter -Wno-psabi)

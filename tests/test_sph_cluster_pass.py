@@ -173,3 +173,19 @@ def test_cluster_pass_on_scattered_particles_of_two_sizes(dim):
     assert out[0][0].startswith("cluster") and out[0][1] == 0 and out[0][2] > 0
     assert out[1][0] == "scalar" and out[1][1] > 0 and out[1][2] == 0
     _assert_same(out[0][3], out[1][3], 1e-11)
+
+
+@pytest.mark.skipif(_core.cluster_isa() < 2, reason="CPU without AVX-512VL")
+@pytest.mark.usefixtures("sph_serial")
+def test_avx2_and_avx512_rows_give_the_same_bits():
+    """The AVX-512VL build of the row is the same 4-lane code with more registers: the same bits
+    as the AVX2 + FMA build (both contract a * b + c the same way)."""
+    out = []
+    for isa in (1, 2):
+        sim = _sim(3, 9, cluster=True, art=0.3, bodies=2, cluster_isa=isa)
+        s = sim.solver
+        s.run_steps(3)
+        out.append((s.pair_pass_used, _rates(s)))
+    assert out[0][0] == "cluster (AVX2)" and out[1][0] == "cluster (AVX-512VL)"
+    for k in out[0][1]:
+        np.testing.assert_array_equal(out[0][1][k], out[1][1][k])

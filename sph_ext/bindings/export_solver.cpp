@@ -206,6 +206,7 @@ template <int D> void export_dim(py::module_& m) {
 
 void export_solver(py::module_& m) {
     py::register_exception<sph::StabilityError>(m, "StabilityError", PyExc_RuntimeError);
+    m.def("cluster_isa", &cluster_isa, "instruction set of the cluster pass on this CPU: 0 none, 1 AVX2, 2 AVX-512VL");
     m.def("cluster_pass_available", &cluster_pass_available,
           "whether this build and CPU can run the AVX2 cluster-pair pass (sph/cluster_pass.hpp)");
     m.def("set_num_threads", [](int k) {
@@ -251,6 +252,8 @@ void export_solver(py::module_& m) {
         .def_readwrite("neighbor_skin", &SolverParams::neighbor_skin)
         .def_readwrite("cluster_pass", &SolverParams::cluster_pass,
                        "use the AVX2 cluster-pair form of the fused pair pass where it applies (sph/cluster_pass.hpp)")
+        .def_readwrite("cluster_isa", &SolverParams::cluster_isa,
+                       "at most this instruction set for the cluster pass: 0 the best the CPU has, 1 AVX2, 2 AVX-512VL")
         .def_readwrite("energy_tol", &SolverParams::energy_tol)
         .def_readwrite("energy_scale_min", &SolverParams::energy_scale_min).def_readwrite("check_every", &SolverParams::check_every);
     export_dim<1>(m);

@@ -37,12 +37,12 @@
 namespace sph {
 
 // The instruction set the cluster pass runs with on this CPU: 0 none (not compiled, or no AVX2),
-// 1 AVX2, 2 AVX-512VL (AVX-512F and VL: twice the vector registers for the same 4-lane code).
+// 1 AVX2 (with FMA), 2 AVX-512VL (AVX-512F and VL: twice the vector registers for the same 4-lane code).
 inline int cluster_isa() {
 #if SPH_HAVE_CLUSTER_PASS
     static const int isa = [] {
         __builtin_cpu_init();
-        if (!__builtin_cpu_supports("avx2")) return 0;
+        if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return 0;
         return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") ? 2 : 1;
     }();
     return isa;
@@ -51,7 +51,9 @@ inline int cluster_isa() {
 #endif
 }
 inline bool cluster_pass_available() { return cluster_isa() > 0; }
-inline const char* cluster_isa_name() { return cluster_isa() == 2 ? "cluster (AVX-512VL)" : "cluster (AVX2)"; }
+// The set used when at most `limit` is asked for (0: no limit).
+inline int cluster_isa_used(int limit) { return limit > 0 ? std::min(limit, cluster_isa()) : cluster_isa(); }
+inline const char* cluster_isa_name(int isa) { return isa == 2 ? "cluster (AVX-512VL)" : "cluster (AVX2)"; }
 
 // Slots of the per-particle pair accumulators, shared by the scalar and the cluster pass:
 // acceleration, de/dt, AV dissipation, drho sum, max mu, velocity gradient L.
@@ -289,20 +291,21 @@ SPH_AVX2 double hmax(v4d a) { return std::max(std::max(a[0], a[1]), std::max(a[2
 #undef SPH_AVX2
 }  // namespace simd
 
-// The row function, written once in cluster_row.inc and compiled twice: for AVX2 (16 vector
+// The row function, written once in cluster_row.inc and compiled twice: for AVX2 + FMA (16 vector
 // registers) and for AVX-512VL (the same 4-lane vectors, 32 registers: fewer spills of the 16
-// accumulators; the same instructions otherwise, so the same bits).
+// accumulators). GCC contracts a * b + c into FMA in both (its C++ default), the same way: both
+// give the same bits (tested), which differ from the scalar pass's (no FMA at x86-64-v2) only at
+// round-off.
 #define SPH_ROW_NAME cluster_row_avx2
-#define SPH_ROW_TARGET "avx2"
+#define SPH_ROW_TARGET "avx2,fma"
 #include "cluster_row.inc"
 #define SPH_ROW_NAME cluster_row_avx512
 #define SPH_ROW_TARGET "avx2,avx512f,avx512vl"
 #include "cluster_row.inc"
 
-// The row function for this CPU (nullptr without AVX2) and its name.
-template <int D, class K, bool ART, bool MULTI> auto cluster_row_for_cpu() {
+// The row function for instruction set isa (cluster_isa_used; nullptr for 0).
+template <int D, class K, bool ART, bool MULTI> auto cluster_row_for(int isa) {
     using Row = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
-    const int isa = cluster_isa();
     return isa == 2 ? static_cast<Row>(&cluster_row_avx512<D, K, ART, MULTI>)
                     : isa == 1 ? static_cast<Row>(&cluster_row_avx2<D, K, ART, MULTI>) : static_cast<Row>(nullptr);
 }

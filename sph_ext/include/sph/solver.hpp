@@ -75,6 +75,7 @@ struct SolverParams {
     int check_every = 1;
     double neighbor_skin = 0.1;     // Verlet skin as a fraction of the kernel support radius
     bool cluster_pass = true;       // use the AVX2 cluster-pair pass where it applies (cluster_pass.hpp)
+    int cluster_isa = 0;            // at most this instruction set for it: 0 the best the CPU has, 1 AVX2, 2 AVX-512VL
 };
 
 struct BodyEnergy {
@@ -415,7 +416,7 @@ template <int D> class Solver {
         lap(1);
         // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat (+ momentum and energy when fused)
         const bool cubic = P.kernel == KernelKind::CubicSpline;
-        pair_pass_used = clustered ? cluster_isa_name() : "scalar";
+        pair_pass_used = clustered ? cluster_isa_name(cluster_isa_used(P.cluster_isa)) : "scalar";
         if (clustered) {
             if (cubic) cluster_pass<CubicSpline<D>>(fc); else cluster_pass<WendlandC2<D>>(fc);
         } else if (fused) {
@@ -792,8 +793,9 @@ template <int D> class Solver {
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
         cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
         const bool multi = nbody_ > 1 && !P.interbody_coupling;
-        const auto row = art ? (multi ? cluster_row_for_cpu<D, K, true, true>() : cluster_row_for_cpu<D, K, true, false>())
-                             : (multi ? cluster_row_for_cpu<D, K, false, true>() : cluster_row_for_cpu<D, K, false, false>());
+        const int isa = cluster_isa_used(P.cluster_isa);
+        const auto row = art ? (multi ? cluster_row_for<D, K, true, true>(isa) : cluster_row_for<D, K, true, false>(isa))
+                             : (multi ? cluster_row_for<D, K, false, true>(isa) : cluster_row_for<D, K, false, false>(isa));
         const std::size_t blk = static_cast<std::size_t>(KC) * n4;
         cbuf_.resize(static_cast<std::size_t>(num_threads()) * blk);
         int team = 1;
