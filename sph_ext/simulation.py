@@ -60,6 +60,11 @@ class Simulation:
     Keyword options are the fields of :class:`_core.SolverParams` (``cfl``, ``av_alpha``,
     ``xsph_eps``, ``art_stress_eps``, ``kernel_correction``, ``heat``, ``dt_fixed`` ...);
     unknown options are rejected.
+
+    ``cluster_pass`` (the AVX2 cluster-pair pass, on by default where it applies) takes its default
+    from the environment variable ``SPH_CLUSTER_PASS`` (``0`` = the scalar pass everywhere), so
+    that a whole study can be run both ways for comparison; an explicit option wins, and the value
+    used is recorded with the rest of the parameters (``describe()``).
     """
 
     def __init__(self, dim: int, kernel: str = "wendland", **options):
@@ -68,6 +73,11 @@ class Simulation:
         self.dim = dim
         self.params = _core.SolverParams()
         self.params.kernel = {"cubic": _core.KernelKind.cubic, "wendland": _core.KernelKind.wendland}[kernel]
+        env = os.environ.get("SPH_CLUSTER_PASS")
+        if env is not None:
+            if env not in ("0", "1"):
+                raise ValueError(f"SPH_CLUSTER_PASS must be 0 or 1, not {env!r}")
+            self.params.cluster_pass = env == "1"
         known = {k for k in dir(self.params) if not k.startswith("_")}
         for k, v in options.items():
             if k not in known:

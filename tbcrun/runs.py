@@ -200,6 +200,7 @@ class RunFolder:
             "host": socket.gethostname(),
             "pid": os.getpid(),
             "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
+            "sph_cluster_pass": os.environ.get("SPH_CLUSTER_PASS"),   # None: the SPH default (sph_ext.Simulation)
             "config_resolved": to_dict(self.spec.config),   # config.json leaves out late fields at default
             "versions": versions(),
         }

@@ -2,10 +2,11 @@
 
 The scalar pass is the one the verification tests (wave speed, plate, rings, bar, Sod...) check
 against exact solutions; the cluster pass evaluates the same terms in another order, so on the
-same state both must give the same rates to rounding, in 1D, 2D and 3D, with either kernel, with
+same state both must give the same rates to rounding, in 2D and 3D, with either kernel, with
 and without artificial stress, on one body, on two bodies (interface rule) and on two coupled
-bodies, serial and on two threads (its per-thread sums). Its pair forces must also cancel in the
-total momentum, as the scalar pass's do."""
+bodies, with heat conduction, in the two-pass form a Newtonian fluid needs, serial and on two
+threads (its per-thread sums). Its pair forces must also cancel in the total momentum, as the
+scalar pass's do."""
 import numpy as np
 import pytest
 
@@ -37,9 +38,12 @@ def _sim(dim, n_side, *, cluster, art=0.0, bodies=1, coupled=False, kernel="wend
     return sim
 
 
-def _rates(s):
-    return {"a": np.array(s.acceleration), "drho": np.array(s.density_rate), "de": np.array(s.energy_rate),
-            "eps_dot": np.array(s.eps_dot)}
+def _rates(s, heat=False):
+    r = {"a": np.array(s.acceleration), "drho": np.array(s.density_rate), "de": np.array(s.energy_rate),
+         "eps_dot": np.array(s.eps_dot)}
+    if heat:
+        r["dT"] = np.array(s.temperature_rate)
+    return r
 
 
 def _assert_same(r1, r0, rtol):
@@ -50,7 +54,7 @@ def _assert_same(r1, r0, rtol):
         assert err < rtol, f"{k}: cluster pass differs from the scalar pass by {err:.2e} of its scale"
 
 
-CASES = [(1, 120), (2, 24), (3, 9)]
+CASES = [(2, 24), (3, 9)]
 
 
 @needs_avx2
@@ -118,15 +122,59 @@ def test_cluster_pass_run_follows_the_scalar_run():
 
 
 @pytest.mark.usefixtures("sph_serial")
-@pytest.mark.parametrize("opts", [dict(xsph_eps=0.5), dict(kernel_correction=True), dict(heat=True),
-                                  dict(cluster_pass=False), dict(art_stress_n=3.5, art=0.3)])
-def test_scalar_pass_where_the_cluster_pass_does_not_apply(opts):
+@pytest.mark.parametrize("dim,opts", [(2, dict(xsph_eps=0.5)), (2, dict(kernel_correction=True)),
+                                      (2, dict(cluster_pass=False)), (2, dict(art_stress_n=3.5, art=0.3)),
+                                      (2, dict(mechanics=False, heat=True)), (1, {})])
+def test_scalar_pass_where_the_cluster_pass_does_not_apply(dim, opts):
     opts = dict(opts)
     art = opts.pop("art", 0.0)
     cluster = opts.pop("cluster_pass", True)
-    sim = _sim(2, 10, cluster=cluster, art=art, **opts)
+    sim = _sim(dim, 10, cluster=cluster, art=art, **opts)
     sim.solver.compute_rates()
     assert sim.solver.pair_pass_used == "scalar"
+
+
+def _sim_materials(dim, n_side, mats, *, cluster, heat=False, seed=5):
+    """Two bodies side by side (lower: mats[0], upper: mats[1]), random velocities, and with heat a
+    random temperature field."""
+    sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, cluster_pass=cluster, heat=heat)
+    ids = [sim.add_material(m) for m in mats]
+    x = sx.lattice([0.0] * dim, [n_side * DX] * dim, DX)
+    rng = np.random.default_rng(seed)
+    x += rng.uniform(-0.1, 0.1, x.shape) * DX
+    v = rng.uniform(-30.0, 30.0, x.shape)
+    top = x[:, -1] > 0.5 * n_side * DX
+    for b, sel in enumerate((~top, top)):
+        sim.add_block(x[sel], ids[b], DX, velocity=v[sel], h_over_dx=1.2, body=b)
+    s = sim.build()
+    if heat:
+        s.T[:] = 293.15 + 400.0 * rng.random(s.n)
+    return sim
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim,n_side", CASES)
+@pytest.mark.parametrize("case", ["heat", "heat_one_conductor", "newtonian", "newtonian_heat"])
+def test_cluster_pass_heat_and_two_pass_modes(dim, n_side, case):
+    """Heat conduction (fused), a body without conductivity beside a conductor (the k_j = 0 lanes),
+    and the kinematics + force passes of a Newtonian fluid on a JH-2 solid (the jet's case), with and
+    without heat: the same rates as the scalar pass."""
+    insulator = M.material(M.linear_eos(3000.0, 5000.0), M.elastic(3e10))
+    water = M.water()
+    water.thermal.k, water.thermal.cp = 0.6, 4180.0
+    mats = {"heat": (M.zirconia(), M.zirconia()), "heat_one_conductor": (M.zirconia(), insulator),
+            "newtonian": (M.zirconia(), M.water()), "newtonian_heat": (M.zirconia(), water)}[case]
+    heat = "heat" in case
+    out = []
+    for cluster in (True, False):
+        sim = _sim_materials(dim, n_side, mats, cluster=cluster, heat=heat)
+        s = sim.solver
+        s.run_steps(2)
+        s.compute_rates()
+        out.append((s.pair_pass_used, _rates(s, heat)))
+    assert out[0][0].startswith("cluster (AVX") and out[1][0] == "scalar"
+    _assert_same(out[0][1], out[1][1], 1e-11)
 
 
 @needs_avx2

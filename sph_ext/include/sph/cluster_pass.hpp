@@ -1,25 +1,26 @@
-// Cluster-pair form of the fused solid pair pass (issue #6).
+// Cluster-pair form of the SPH pair pass (issue #6).
 //
 // The scalar pass (Solver::pair_pass) walks the half Verlet list one pair at a time and loads the
 // ~25 fields of each neighbour j from scattered places, so vector units find nothing contiguous to
 // work on.  Here the particles are sorted into clusters of 4 spatial neighbours and every field is
-// copied into sorted arrays each step (ClusterLayout::gather); a half list of cluster pairs
+// copied into sorted arrays each step (Solver::cluster_pass); a half list of cluster pairs
 // (J >= I) replaces the particle pairs, and each particle i meets the 4 particles of a cluster J as
 // one 4-lane vector: contiguous loads, the same pair terms on 4 lanes, contiguous stores of the j
 // contributions.  Lanes outside the kernel support (and the padding of the last cluster) are
 // masked to exact zeros.
 //
-// It evaluates exactly the terms of the fused scalar pass (continuity, velocity gradient, momentum
-// with Monaghan AV and the optional artificial stress with an integer exponent, energy, AV
-// dissipation, max mu; the body-interface rule), with the kernel's f_dfq shared through its
-// template; only the order of the sums differs (agreement to rounding is tested in
-// tests/test_sph_cluster_pass.py).  The solver uses it when the CPU has AVX2 (checked at run time;
-// the library itself is compiled for x86-64-v2), params.cluster_pass is on and the evaluation needs
-// nothing it lacks (periodic boxes, kernel correction, XSPH, heat, the two-pass mode of Newtonian
-// fluids, a non-integer artificial-stress exponent); otherwise the scalar pass runs.
+// It evaluates exactly the terms of the scalar pass (continuity, velocity gradient, momentum with
+// Monaghan AV and the optional artificial stress with an integer exponent, energy, AV dissipation,
+// max mu, heat conduction; the body-interface rule), fused or as the kinematics and force passes
+// of a Newtonian material, with the kernel's f_dfq shared through its template; only the order of
+// the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
+// uses it in 2D and 3D when the CPU has AVX2 + FMA (checked at run time; the library itself is
+// compiled for x86-64-v2), params.cluster_pass is on and the evaluation needs nothing it lacks
+// (periodic boxes, kernel correction, XSPH, a non-integer artificial-stress exponent, frozen
+// mechanics); otherwise the scalar pass runs.
 //
-// Measured on the 27,000-particle JH-2 benchmark: benchmarks/sph_throughput.py (--no-cluster for
-// the scalar pass) and benchmarks/cluster_pair.py (the design prototype).
+// Measured on the 27,000-particle JH-2 benchmark: benchmarks/sph_throughput.py (--passes measures
+// it against the scalar pass) and benchmarks/cluster_pair.py (the design prototype).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -66,8 +67,16 @@ template <int D> struct ClusterCols {
     static constexpr int X = 0, V = D, H = 2 * D, VOL = H + 1, MS = H + 2, RHO = H + 3, CS = H + 4, BODY = H + 5,
                          PP = H + 6,   // max(p, 0) / rho^2 (the interface rule)
                          A = H + 7,    // sigma / rho^2, D x D row-major
-                         R = A + D * D, NF = R + D * D;   // artificial stress R, D x D
+                         R = A + D * D,   // artificial stress R, D x D
+                         T = R + D * D, KT = T + 1, CPF = T + 2,   // temperature, conductivity, 1 where c_p > 0
+                         NF = T + 3;
+    // output columns: the PairSlots<D> sums, then the heat sum (sum_j V_j lap_ij, as the scalar pass's kDT)
+    static constexpr int kDT = PairSlots<D>::KC, KO = PairSlots<D>::KC + 1;
 };
+
+// What a row evaluates: every term (the fused pass), the kinematics only (continuity, velocity
+// gradient, heat: the first of the two passes a Newtonian material needs) or the forces only.
+enum ClusterMode : int { kFused = 0, kKin = 1, kFrc = 2 };
 
 template <int D> struct ClusterLayout {
     static constexpr int kL = 4;   // lanes = particles per cluster
@@ -89,6 +98,9 @@ template <int D> struct ClusterLayout {
     // tested against every cluster.
     void build(const double* x, const double* h, const double* vol, std::size_t np, double rc_factor) {
         n = np; n4 = (n + kL - 1) / kL * kL; nc = n4 / kL;
+        f.resize(static_cast<std::size_t>(ClusterCols<D>::NF) * n4);
+        coff.assign(nc + 1, 0); cj.clear();
+        if (nc == 0) { perm.clear(); slot.clear(); n_giants = 0; return; }
         sort_particles(x, vol);
         // boxes, their extents and the largest h of each cluster
         blo_.resize(nc * D); bhi_.resize(nc * D); bh_.resize(nc); ext_.resize(nc);
@@ -218,7 +230,6 @@ template <int D> struct ClusterLayout {
             std::copy(rows[I].begin(), rows[I].end(), o);
         }
         n_giants = giants.size();
-        f.resize(static_cast<std::size_t>(ClusterCols<D>::NF) * n4);
     }
     std::size_t n_giants = 0;   // clusters of the last build tested against every cluster
 
@@ -267,7 +278,7 @@ template <int D> struct ClusterLayout {
 };
 
 struct ClusterPassParams {
-    double sup2 = 4.0, alpha = 1.0, beta = 2.0, eta2 = 0.01;
+    double sup2 = 4.0, alpha = 1.0, beta = 2.0, eta2 = 0.01, heat_eta2 = 1e-6;
     double wdp1 = 0.0;   // W(dp/h, h = 1) of the artificial stress
     int n_art = 4;
     bool coupled = false;
@@ -303,11 +314,24 @@ SPH_AVX2 double hmax(v4d a) { return std::max(std::max(a[0], a[1]), std::max(a[2
 #define SPH_ROW_TARGET "avx2,avx512f,avx512vl"
 #include "cluster_row.inc"
 
-// The row function for instruction set isa (cluster_isa_used; nullptr for 0).
-template <int D, class K, bool ART, bool MULTI> auto cluster_row_for(int isa) {
-    using Row = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
-    return isa == 2 ? static_cast<Row>(&cluster_row_avx512<D, K, ART, MULTI>)
-                    : isa == 1 ? static_cast<Row>(&cluster_row_avx2<D, K, ART, MULTI>) : static_cast<Row>(nullptr);
+// The row function for instruction set isa (cluster_isa_used; nullptr for 0) and the flags; the
+// flags a mode does not use are dropped (no artificial stress in kKin, no heat in kFrc).
+template <int D> using ClusterRow = void (*)(const ClusterLayout<D>&, const ClusterPassParams&, std::size_t, double*);
+template <int D, class K, int MODE, bool ART, bool MULTI, bool HEAT> ClusterRow<D> cluster_row_for(int isa) {
+    constexpr bool art = ART && MODE != kKin, heat = HEAT && MODE != kFrc;
+    return isa == 2 ? &cluster_row_avx512<D, K, MODE, art, MULTI, heat>
+                    : isa == 1 ? &cluster_row_avx2<D, K, MODE, art, MULTI, heat> : nullptr;
+}
+template <int D, class K, int MODE> ClusterRow<D> cluster_row_for(int isa, bool art, bool multi, bool heat) {
+    if (art) return multi ? (heat ? cluster_row_for<D, K, MODE, true, true, true>(isa) : cluster_row_for<D, K, MODE, true, true, false>(isa))
+                          : (heat ? cluster_row_for<D, K, MODE, true, false, true>(isa) : cluster_row_for<D, K, MODE, true, false, false>(isa));
+    return multi ? (heat ? cluster_row_for<D, K, MODE, false, true, true>(isa) : cluster_row_for<D, K, MODE, false, true, false>(isa))
+                 : (heat ? cluster_row_for<D, K, MODE, false, false, true>(isa) : cluster_row_for<D, K, MODE, false, false, false>(isa));
+}
+template <int D, class K> ClusterRow<D> cluster_row_for(int isa, int mode, bool art, bool multi, bool heat) {
+    if (mode == kKin) return cluster_row_for<D, K, kKin>(isa, false, multi, heat);
+    if (mode == kFrc) return cluster_row_for<D, K, kFrc>(isa, art, multi, false);
+    return cluster_row_for<D, K, kFused>(isa, art, multi, heat);
 }
 #endif
 

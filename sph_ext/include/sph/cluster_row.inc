@@ -2,12 +2,15 @@
 // with SPH_ROW_NAME (the function's name) and SPH_ROW_TARGET (its GCC target) defined; no include
 // guard on purpose.  Inside namespace sph, with the simd helpers of cluster_pass.hpp.
 // Row I of the cluster-pair list: every particle of cluster I against the clusters J of its row.
-// out: the thread's accumulators, PairSlots<D>::KC columns of n4 in sorted order (added to).
-// ART: artificial stress on; MULTI: the system has more than one body and no interbody coupling.
-template <int D, class K, bool ART, bool MULTI>
+// out: the thread's accumulators, ClusterCols<D>::KO columns of n4 in sorted order (added to).
+// MODE: kFused (all terms), kKin (continuity, velocity gradient, heat), kFrc (momentum, energy,
+// AV); ART: artificial stress on; MULTI: more than one body and no interbody coupling; HEAT: the
+// Cleary-Monaghan conduction sum.
+template <int D, class K, int MODE, bool ART, bool MULTI, bool HEAT>
 __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>& cl, const ClusterPassParams& cp, std::size_t I,
                                                  double* out) {
     using namespace simd;
+    constexpr bool KIN = MODE != kFrc, FRC = MODE != kKin;
     using C = ClusterCols<D>;
     using S = PairSlots<D>;
     const std::size_t n4 = cl.n4;
@@ -25,7 +28,10 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
         const v4d hi = splat(col(C::H)[si]), Vi = splat(col(C::VOL)[si]), mi = splat(col(C::MS)[si]);
         const v4d rhoi = splat(col(C::RHO)[si]), csi = splat(col(C::CS)[si]), bi = splat(col(C::BODY)[si]), ppi = splat(col(C::PP)[si]);
         const v4d iiv = splat(static_cast<double>(ii));
-        v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero;
+        const double kis = HEAT ? col(C::KT)[si] : 0.0;
+        const bool heat_i = HEAT && kis > 0.0, cp_i = HEAT && col(C::CPF)[si] > 0.0;
+        const v4d ki = splat(kis), Ti = splat(HEAT ? col(C::T)[si] : 0.0), cpi = splat(cp_i ? 1.0 : 0.0);
+        v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero, dT = zero;
         for (int d = 0; d < D; ++d) acc[d] = zero;
         for (int k = 0; k < D * D; ++k) L[k] = zero;
         for (std::int64_t q = cl.coff[I]; q < cl.coff[I + 1]; ++q) {
@@ -54,63 +60,84 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
                 vx += vij[d] * dx[d];
             }
             const v4d Vj = keep(msk, load(col(C::VOL) + sj)), mj = keep(msk, load(col(C::MS) + sj));
-            drho += Vj * vg;
-            store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vi * vg);
             v4i same = msk | ~msk;   // all lanes
             if constexpr (MULTI) same = bi == load(col(C::BODY) + sj);
-            const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
-            for (int a = 0; a < D; ++a)
-                for (int b = 0; b < D; ++b) {
-                    const v4d o = vij[a] * g[b];
-                    L[a * D + b] -= o * Vjs;
-                    double* p = oc(S::kL + a * D + b) + sj;
-                    store(p, load(p) - o * Vis);
-                }
-            // Monaghan AV for approaching pairs (vx < 0)
-            const v4i appr = msk & (vx < zero);
-            const v4d mu = keep(appr, hij * vx / (r2 + cp.eta2 * hij * hij));
-            const v4d cij = 0.5 * (csi + load(col(C::CS) + sj)), rij = 0.5 * (rhoi + load(col(C::RHO) + sj));
-            const v4d Pi = keep(appr, (-cp.alpha * cij * mu + cp.beta * mu * mu) / rij);
-            mumax = vmax(mumax, -mu);
-            store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
-            // stress term T = sigma_i/rho_i^2 + sigma_j/rho_j^2 (+ artificial stress) within a body
-            v4d T[D * D];
-            for (int k = 0; k < D * D; ++k) T[k] = Ai[k] + load(col(C::A + k) + sj);
-            if constexpr (ART) {
-                const v4d ratio = wv * ipow<D>(hij) / cp.wdp1;   // W(r, h_ij) / W(dp, h_ij)
-                v4d fa = splat(1.0);
-                for (int t = 0; t < cp.n_art; ++t) fa *= ratio;
-                for (int k = 0; k < D * D; ++k) T[k] += (Ri[k] + load(col(C::R + k) + sj)) * fa;
+            if constexpr (KIN) {
+                drho += Vj * vg;
+                store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vi * vg);
+                const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
+                for (int a = 0; a < D; ++a)
+                    for (int b = 0; b < D; ++b) {
+                        const v4d o = vij[a] * g[b];
+                        L[a * D + b] -= o * Vjs;
+                        double* p = oc(S::kL + a * D + b) + sj;
+                        store(p, load(p) - o * Vis);
+                    }
             }
-            if constexpr (MULTI) {
-                if (!all(same | ~msk)) {   // across a body interface: compression only
-                    const v4d pp = -(ppi + load(col(C::PP) + sj));
-                    for (int a = 0; a < D; ++a)
-                        for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
+            if constexpr (HEAT) {   // conduction across bodies too, as in the scalar pass
+                if (heat_i) {
+                    const v4d kj = load(col(C::KT) + sj), cpj = load(col(C::CPF) + sj);
+                    const v4i valid = msk & (kj > zero) & ((cpi > zero) | (cpj > zero));
+                    v4d dxg = zero;
+                    for (int d = 0; d < D; ++d) dxg += dx[d] * g[d];
+                    const v4d kij = 4.0 * ki * kj / (ki + kj);
+                    const v4d lap = keep(valid, kij * (Ti - load(col(C::T) + sj)) * dxg / (r2 + cp.heat_eta2 * hij * hij));
+                    if (cp_i) dT += Vj * lap;
+                    store(oc(C::kDT) + sj, load(oc(C::kDT) + sj) - Vi * keep(cpj > zero, lap));
                 }
             }
-            v4d w = -Pi * vg;
-            for (int a = 0; a < D; ++a) {
-                v4d tg = zero;
-                for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
-                tg = keep(msk, tg);
-                const v4d Fa = tg - g[a] * Pi;
-                acc[a] += Fa * mj;
-                double* p = oc(S::kA + a) + sj;
-                store(p, load(p) - Fa * mi);
-                w += vij[a] * tg;
+            if constexpr (FRC) {
+                // Monaghan AV for approaching pairs (vx < 0)
+                const v4i appr = msk & (vx < zero);
+                const v4d mu = keep(appr, hij * vx / (r2 + cp.eta2 * hij * hij));
+                const v4d cij = 0.5 * (csi + load(col(C::CS) + sj)), rij = 0.5 * (rhoi + load(col(C::RHO) + sj));
+                const v4d Pi = keep(appr, (-cp.alpha * cij * mu + cp.beta * mu * mu) / rij);
+                mumax = vmax(mumax, -mu);
+                store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
+                // stress term T = sigma_i/rho_i^2 + sigma_j/rho_j^2 (+ artificial stress) within a body
+                v4d T[D * D];
+                for (int k = 0; k < D * D; ++k) T[k] = Ai[k] + load(col(C::A + k) + sj);
+                if constexpr (ART) {
+                    const v4d ratio = wv * ipow<D>(hij) / cp.wdp1;   // W(r, h_ij) / W(dp, h_ij)
+                    v4d fa = splat(1.0);
+                    for (int t = 0; t < cp.n_art; ++t) fa *= ratio;
+                    for (int k = 0; k < D * D; ++k) T[k] += (Ri[k] + load(col(C::R + k) + sj)) * fa;
+                }
+                if constexpr (MULTI) {
+                    if (!all(same | ~msk)) {   // across a body interface: compression only
+                        const v4d pp = -(ppi + load(col(C::PP) + sj));
+                        for (int a = 0; a < D; ++a)
+                            for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
+                    }
+                }
+                v4d w = -Pi * vg;
+                for (int a = 0; a < D; ++a) {
+                    v4d tg = zero;
+                    for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
+                    tg = keep(msk, tg);
+                    const v4d Fa = tg - g[a] * Pi;
+                    acc[a] += Fa * mj;
+                    double* p = oc(S::kA + a) + sj;
+                    store(p, load(p) - Fa * mi);
+                    w += vij[a] * tg;
+                }
+                de -= 0.5 * mj * w;
+                store(oc(S::kDE) + sj, load(oc(S::kDE) + sj) - 0.5 * mi * w);
+                eav += 0.5 * mj * Pi * vg;
+                store(oc(S::kEAV) + sj, load(oc(S::kEAV) + sj) + 0.5 * mi * Pi * vg);
             }
-            de -= 0.5 * mj * w;
-            store(oc(S::kDE) + sj, load(oc(S::kDE) + sj) - 0.5 * mi * w);
-            eav += 0.5 * mj * Pi * vg;
-            store(oc(S::kEAV) + sj, load(oc(S::kEAV) + sj) + 0.5 * mi * Pi * vg);
         }
-        for (int d = 0; d < D; ++d) oc(S::kA + d)[si] += hsum(acc[d]);
-        oc(S::kDE)[si] += hsum(de);
-        oc(S::kEAV)[si] += hsum(eav);
-        oc(S::kDRHO)[si] += hsum(drho);
-        oc(S::kMU)[si] = std::max(oc(S::kMU)[si], hmax(mumax));
-        for (int k = 0; k < D * D; ++k) oc(S::kL + k)[si] += hsum(L[k]);
+        if constexpr (FRC) {
+            for (int d = 0; d < D; ++d) oc(S::kA + d)[si] += hsum(acc[d]);
+            oc(S::kDE)[si] += hsum(de);
+            oc(S::kEAV)[si] += hsum(eav);
+            oc(S::kMU)[si] = std::max(oc(S::kMU)[si], hmax(mumax));
+        }
+        if constexpr (KIN) {
+            oc(S::kDRHO)[si] += hsum(drho);
+            for (int k = 0; k < D * D; ++k) oc(S::kL + k)[si] += hsum(L[k]);
+        }
+        if constexpr (HEAT) oc(C::kDT)[si] += hsum(dT);
     }
 }
 #undef SPH_ROW_NAME

@@ -385,7 +385,8 @@ template <int D> class Solver {
         }
         // the cluster pass (cluster_pass.hpp) lists cluster pairs instead of the Verlet list
         const bool extra = P.kernel_correction || P.xsph_eps > 0.0 || P.heat;
-        const bool clustered = fused && !extra && !anyper && P.cluster_pass && (!fc.art || fc.n_int) && cluster_pass_available();
+        const bool clustered = P.mechanics && D >= 2 && !P.kernel_correction && !(P.xsph_eps > 0.0) && !anyper && P.cluster_pass
+                               && (!fc.art || fc.n_int) && cluster_pass_available();
         const bool kind_changed = clustered != cluster_list_;
         if (need_rebuild(box) || kind_changed) {
             const double sup = ker.support() * (1.0 + P.neighbor_skin);
@@ -418,7 +419,8 @@ template <int D> class Solver {
         const bool cubic = P.kernel == KernelKind::CubicSpline;
         pair_pass_used = clustered ? cluster_isa_name(cluster_isa_used(P.cluster_isa)) : "scalar";
         if (clustered) {
-            if (cubic) cluster_pass<CubicSpline<D>>(fc); else cluster_pass<WendlandC2<D>>(fc);
+            const int mode = fused ? kFused : kKin;
+            if (cubic) cluster_pass<CubicSpline<D>>(fc, mode, P.heat); else cluster_pass<WendlandC2<D>>(fc, mode, P.heat);
         } else if (fused) {
             if (cubic) pair_pass<CubicSpline<D>, PassMode::Fused>(fc, extra); else pair_pass<WendlandC2<D>, PassMode::Fused>(fc, extra);
         } else {
@@ -436,7 +438,8 @@ template <int D> class Solver {
         const std::size_t tls = thread_stride(static_cast<std::size_t>(nbody_) * kPW);   // per-thread block of tl
         std::vector<double> tl(static_cast<std::size_t>(nt) * tls, 0.0);
         if (P.mechanics && !fused) {
-            if (cubic) pair_pass<CubicSpline<D>, PassMode::Frc>(fc, false); else pair_pass<WendlandC2<D>, PassMode::Frc>(fc, false);
+            if (clustered) { if (cubic) cluster_pass<CubicSpline<D>>(fc, kFrc, false); else cluster_pass<WendlandC2<D>>(fc, kFrc, false); }
+            else if (cubic) pair_pass<CubicSpline<D>, PassMode::Frc>(fc, false); else pair_pass<WendlandC2<D>, PassMode::Frc>(fc, false);
             #pragma omp parallel for schedule(static) if (s.n > kParallelMin)
             for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
                 const std::size_t i = static_cast<std::size_t>(ii);
@@ -765,38 +768,46 @@ template <int D> class Solver {
         }
     }
 
-    // The fused pass in cluster-pair form (cluster_pass.hpp): sorted copies of the fields, the rows
-    // of the cluster-pair list shared among the threads, each thread's sums (in sorted order) then
-    // added into thread 0's block of bufc_ in particle order, so that finish_* read them as usual.
-    template <class K> void cluster_pass(const ForceCtx& fc) {
+    // A pass in cluster-pair form (cluster_pass.hpp; mode kFused, kKin or kFrc): sorted copies of
+    // the fields (kFrc: only the stress terms, which finish_kinematics has just set; the rest of the
+    // state is that of the kKin pass), the rows of the cluster-pair list shared among the threads,
+    // each thread's sums (in sorted order) then added into thread 0's blocks of bufc_ (and of bufx_
+    // for heat) in particle order, so that finish_* read them as after the scalar pass.
+    template <class K> void cluster_pass(const ForceCtx& fc, int mode, bool heat) {
 #if SPH_HAVE_CLUSTER_PASS
+      if constexpr (D >= 2) {   // 1D always takes the scalar pass (compute_rates)
         const std::size_t n = s.n;
         const auto& P = params;
         auto& cl = cluster_;
         using C = ClusterCols<D>;
         const std::size_t n4 = cl.n4;
-        const bool art = fc.art;
+        const bool art = fc.art && mode != kKin, frc = mode != kKin;
         #pragma omp parallel for schedule(static) if (n > kParallelMin)
         for (long long ss = 0; ss < static_cast<long long>(n); ++ss) {
             const std::size_t sl = static_cast<std::size_t>(ss), i = static_cast<std::size_t>(cl.perm[sl]);
-            for (int d = 0; d < D; ++d) { cl.col(C::X + d)[sl] = s.x[i * D + d]; cl.col(C::V + d)[sl] = s.v[i * D + d]; }
-            cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
-            cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
-            cl.col(C::PP)[sl] = std::max(s.p[i], 0.0) / (s.rho[i] * s.rho[i]);
-            for (int k = 0; k < D * D; ++k) {
-                cl.col(C::A + k)[sl] = Aover_[i * D * D + k];
-                if (art) cl.col(C::R + k)[sl] = R_[i * D * D + k];
+            if (mode != kFrc) {
+                for (int d = 0; d < D; ++d) { cl.col(C::X + d)[sl] = s.x[i * D + d]; cl.col(C::V + d)[sl] = s.v[i * D + d]; }
+                cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
+                cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
+                cl.col(C::PP)[sl] = std::max(s.p[i], 0.0) / (s.rho[i] * s.rho[i]);
+                if (heat) {
+                    const auto& th = materials[s.mat[i]].thermal;
+                    cl.col(C::T)[sl] = s.T[i]; cl.col(C::KT)[sl] = th.k; cl.col(C::CPF)[sl] = th.cp > 0.0 ? 1.0 : 0.0;
+                }
             }
+            if (frc)
+                for (int k = 0; k < D * D; ++k) {
+                    cl.col(C::A + k)[sl] = Aover_[i * D * D + k];
+                    if (art) cl.col(C::R + k)[sl] = R_[i * D * D + k];
+                }
         }
         cl.pad(s.h[0]);
         ClusterPassParams cp;
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
-        cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
+        cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
         const bool multi = nbody_ > 1 && !P.interbody_coupling;
-        const int isa = cluster_isa_used(P.cluster_isa);
-        const auto row = art ? (multi ? cluster_row_for<D, K, true, true>(isa) : cluster_row_for<D, K, true, false>(isa))
-                             : (multi ? cluster_row_for<D, K, false, true>(isa) : cluster_row_for<D, K, false, false>(isa));
-        const std::size_t blk = static_cast<std::size_t>(KC) * n4;
+        const auto row = cluster_row_for<D, K>(cluster_isa_used(P.cluster_isa), mode, art, multi, heat);
+        const std::size_t blk = static_cast<std::size_t>(C::KO) * n4;
         cbuf_.resize(static_cast<std::size_t>(num_threads()) * blk);
         int team = 1;
         #pragma omp parallel if (n > kParallelMin)
@@ -808,22 +819,29 @@ template <int D> class Solver {
             #pragma omp for schedule(static)
             for (long long I = 0; I < static_cast<long long>(cl.nc); ++I) row(cl, cp, static_cast<std::size_t>(I), out);
         }
+        const int nk = heat ? C::KO : KC;
         #pragma omp parallel for schedule(static) if (n > kParallelMin)
         for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
             const std::size_t i = static_cast<std::size_t>(ii), sl = static_cast<std::size_t>(cl.slot[i]);
             double* C0 = bufc_.data() + i * KC;
-            for (int k = 0; k < KC; ++k) {
+            for (int k = 0; k < nk; ++k) {
                 double v = cbuf_[static_cast<std::size_t>(k) * n4 + sl];
                 for (int t = 1; t < team; ++t) {
                     const double u = cbuf_[static_cast<std::size_t>(t) * blk + static_cast<std::size_t>(k) * n4 + sl];
                     v = k == kMU ? std::max(v, u) : v + u;
                 }
-                C0[k] = v;
+                if (k < KC) C0[k] = v;
+                else {   // heat: the kDT slot of the extra block (kernel correction and XSPH are off here)
+                    double* X0 = bufx_.data() + i * KX;
+                    for (int q = 0; q < KX; ++q) X0[q] = 0.0;
+                    X0[kDT] = v;
+                }
             }
         }
-        team_ = 1;   // the sums are in thread 0's block already
+        team_ = 1;   // the sums are in thread 0's blocks already
+      }
 #else
-        (void)fc;
+        (void)fc; (void)mode; (void)heat;
         throw std::logic_error("cluster pass not compiled");
 #endif
     }
