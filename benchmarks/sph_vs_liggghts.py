@@ -19,7 +19,9 @@ on a shared machine:
     OMP_NUM_THREADS=1 nice .venv/bin/python benchmarks/sph_vs_liggghts.py [--column-particles 100]
         [--steps 300] [--reps 3] [--threads 1 2] [--ranks 1 2] [--core PATH/_core.so]
 
-Suggested make target: ``bench-sph-liggghts`` running exactly that line.
+Suggested make target: ``bench-sph-liggghts`` running exactly that line.  Ours runs the solver's
+default pair pass (the cluster pass where the CPU has AVX2); ``SPH_CLUSTER_PASS=0`` measures the
+scalar pass (the pass used is recorded per run).
 """
 from __future__ import annotations
 
@@ -55,10 +57,12 @@ def measure_ours(cfg, steps: int, threads: int) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     s.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    return {"code": "ours", "threads": threads, "particles": s.n, "steps": steps, "wall_s": wall, "cpu_s": cpu,
+    return {"code": "ours", "threads": threads, "pass": s.pair_pass_used, "particles": s.n, "steps": steps,
+            "wall_s": wall, "cpu_s": cpu,
             "particle_steps_per_s": s.n * steps / wall, "particle_steps_per_cpu_s": s.n * steps / cpu,
             "cpu_share": cpu / wall,
-            "listed_neighbours_per_particle": s.n_pairs / s.n,  # full list incl. the skin
+            "listed_neighbours_per_particle": s.n_pairs / s.n,  # full list incl. the skin (0: cluster pass)
+            "cluster_pairs": s.n_cluster_pairs,
             "neighbour_builds": s.rebuilds - r_before,
             "phase_seconds": {k: v - t_before.get(k, 0.0) for k, v in s.timers.items()},
             "solver_bytes_per_particle": s.memory_bytes() / s.n}

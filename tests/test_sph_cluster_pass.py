@@ -237,3 +237,55 @@ def test_avx2_and_avx512_rows_give_the_same_bits():
     assert out[0][0] == "cluster (AVX2)" and out[1][0] == "cluster (AVX-512VL)"
     for k in out[0][1]:
         np.testing.assert_array_equal(out[0][1][k], out[1][1][k])
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 9])
+def test_cluster_pass_on_tiny_and_scattered_systems(dim, n):
+    """A padded last cluster (n not a multiple of 4), a single particle, and particles 1 m apart
+    from a close pair (a sparse grid of clusters): the same rates as the scalar pass."""
+    out = []
+    rng = np.random.default_rng(n)
+    x = rng.uniform(0, 3 * DX, (n, dim))
+    if n >= 5:
+        x[-1] += 1.0           # far away: no neighbour
+    for cluster in (True, False):
+        sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, cluster_pass=cluster)
+        m = sim.add_material(M.zirconia())
+        sim.add_block(x, m, DX, velocity=rng.uniform(-10, 10, x.shape) if cluster else out[0][2], h_over_dx=1.2)
+        sim.build()
+        s = sim.solver
+        s.compute_rates()
+        out.append((s.pair_pass_used, _rates(s), np.array(s.v)))
+    assert out[0][0].startswith("cluster") and out[1][0] == "scalar"
+    for k in out[1][1]:
+        scale = np.max(np.abs(out[1][1][k]))
+        np.testing.assert_allclose(out[0][1][k], out[1][1][k], rtol=0, atol=1e-11 * scale + 1e-300)
+
+
+@needs_avx2
+@pytest.mark.usefixtures("sph_serial")
+@pytest.mark.parametrize("dim,periodic,n_side", [(2, [True, False], 24), (2, [True, True], 20), (3, [False, True, False], 10),
+                                                 (3, [True, True, True], 10), (3, [False, True, False], 6)])
+def test_cluster_pass_with_periodic_axes(dim, periodic, n_side):
+    """Periodic axes (minimum image per lane, a grid that tiles the period; the last case has a
+    period of 6 dx, one grid cell across, as the 3D cutting slab): the scalar pass's rates."""
+    L = n_side * DX
+    out = []
+    for cluster in (True, False):
+        sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, art_stress_eps=0.3, cluster_pass=cluster,
+                            periodic=periodic, box_lo=[0.0] * dim, box_hi=[L] * dim)
+        m = sim.add_material(M.zirconia())
+        rng = np.random.default_rng(11)
+        x = sx.lattice([0.0] * dim, [L] * dim, DX) + rng.uniform(-0.1, 0.1, (n_side ** dim, dim)) * DX
+        x = np.mod(x, L)
+        sim.add_block(x, m, DX, velocity=rng.uniform(-30, 30, x.shape), h_over_dx=1.2)
+        sim.build()
+        s = sim.solver
+        s.run_steps(3)
+        s.compute_rates()
+        out.append((s.pair_pass_used, _rates(s)))
+    assert out[0][0].startswith("cluster") and out[1][0] == "scalar"
+    _assert_same(out[0][1], out[1][1], 1e-11)

@@ -16,8 +16,8 @@
 // the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
 // uses it in 2D and 3D when the CPU has AVX2 + FMA (checked at run time; the library itself is
 // compiled for x86-64-v2), params.cluster_pass is on and the evaluation needs nothing it lacks
-// (periodic boxes, kernel correction, XSPH, a non-integer artificial-stress exponent, frozen
-// mechanics); otherwise the scalar pass runs.
+// (kernel correction, XSPH, a non-integer artificial-stress exponent, frozen mechanics);
+// otherwise the scalar pass runs.  Periodic axes: minimum image per lane, as the scalar pass.
 //
 // Measured on the 27,000-particle JH-2 benchmark: benchmarks/sph_throughput.py (--passes measures
 // it against the scalar pass) and benchmarks/cluster_pair.py (the design prototype).
@@ -96,7 +96,13 @@ template <int D> struct ClusterLayout {
     // The pairs are found on a grid of cluster centres whose cells are rc + e wide, e a typical
     // cluster extent; the few clusters wider than e (a run that bridges a gap between bodies) are
     // tested against every cluster.
-    void build(const double* x, const double* h, const double* vol, std::size_t np, double rc_factor) {
+    // Periodic axes (per[d], box [box_lo, box_lo + box_len)): the grid tiles the period, its stencil
+    // wraps, and box gaps are taken between nearest images (the caller has checked that the cutoff
+    // is at most half the period, so that one image is nearest).
+    void build(const double* x, const double* h, const double* vol, std::size_t np, double rc_factor,
+               const bool* per = nullptr, const double* box_lo = nullptr, const double* box_len = nullptr) {
+        bool pd[D]; double plo[D], pL[D];
+        for (int d = 0; d < D; ++d) { pd[d] = per && per[d]; plo[d] = pd[d] ? box_lo[d] : 0.0; pL[d] = pd[d] ? box_len[d] : 0.0; }
         n = np; n4 = (n + kL - 1) / kL * kL; nc = n4 / kL;
         f.resize(static_cast<std::size_t>(ClusterCols<D>::NF) * n4);
         coff.assign(nc + 1, 0); cj.clear();
@@ -127,6 +133,11 @@ template <int D> struct ClusterLayout {
         // grid of the centres of the ordinary clusters (counting sort: ascending I within a cell)
         double glo[D], glen[D], gw[D]; long gn[D];
         for (int d = 0; d < D; ++d) {
+            if (pd[d]) {   // cells tile the period
+                glo[d] = plo[d]; glen[d] = pL[d];
+                gn[d] = std::max(1L, std::min(static_cast<long>(glen[d] / W), 1L << 20));
+                continue;
+            }
             double lo = 1e300, hi = -1e300;
             for (std::size_t I = 0; I < nc; ++I) { const double c = 0.5 * (blo_[I * D + d] + bhi_[I * D + d]); lo = std::min(lo, c); hi = std::max(hi, c); }
             glo[d] = lo; glen[d] = hi - lo;
@@ -138,7 +149,8 @@ template <int D> struct ClusterLayout {
             ncell = 1;
             for (int d = 0; d < D; ++d) { gn[d] = std::max(1L, gn[d] / 2); ncell *= static_cast<std::size_t>(gn[d]); }
         }
-        for (int d = 0; d < D; ++d) gw[d] = std::max(W, glen[d] / static_cast<double>(gn[d]) * (1.0 + 1e-12));
+        for (int d = 0; d < D; ++d)
+            gw[d] = pd[d] ? glen[d] / static_cast<double>(gn[d]) : std::max(W, glen[d] / static_cast<double>(gn[d]) * (1.0 + 1e-12));
         std::vector<std::size_t> cstart(ncell + 1, 0);
         std::vector<std::int32_t> giants;
         std::vector<std::size_t> cof(nc, ncell);
@@ -163,7 +175,14 @@ template <int D> struct ClusterLayout {
         auto close = [&](std::size_t I, std::size_t J) {
             double d2 = 0.0;
             for (int d = 0; d < D; ++d) {
-                const double gap = std::max(0.0, std::max(blo_[J * D + d] - bhi_[I * D + d], blo_[I * D + d] - bhi_[J * D + d]));
+                double gap;
+                if (pd[d]) {   // between the nearest images of the two boxes
+                    double c = 0.5 * (blo_[J * D + d] + bhi_[J * D + d] - blo_[I * D + d] - bhi_[I * D + d]);
+                    c -= pL[d] * std::round(c / pL[d]);
+                    gap = std::max(0.0, std::fabs(c) - 0.5 * (bhi_[I * D + d] - blo_[I * D + d] + bhi_[J * D + d] - blo_[J * D + d]));
+                } else {
+                    gap = std::max(0.0, std::max(blo_[J * D + d] - bhi_[I * D + d], blo_[I * D + d] - bhi_[J * D + d]));
+                }
                 d2 += gap * gap;
             }
             const double rc = rc_factor * std::max(bh_[I], bh_[J]);
@@ -181,11 +200,14 @@ template <int D> struct ClusterLayout {
             for (int d = 0; d < D; ++d) {
                 const double ctr = 0.5 * (blo_[I * D + d] + bhi_[I * D + d]);
                 ci[d] = std::min(gn[d] - 1, std::max(0L, static_cast<long>((ctr - glo[d]) / gw[d])));
-                lo[d] = std::max(0L, ci[d] - reach); hi[d] = std::min(gn[d] - 1, ci[d] + reach); k[d] = lo[d];
+                if (pd[d] && 2 * reach + 1 < gn[d]) { lo[d] = ci[d] - reach; hi[d] = ci[d] + reach; }   // wraps below
+                else if (pd[d]) { lo[d] = 0; hi[d] = gn[d] - 1; }   // the stencil covers the period: each cell once
+                else { lo[d] = std::max(0L, ci[d] - reach); hi[d] = std::min(gn[d] - 1, ci[d] + reach); }
+                k[d] = lo[d];
             }
             while (true) {
                 std::size_t c = 0;
-                for (int d = 0; d < D; ++d) c = c * static_cast<std::size_t>(gn[d]) + static_cast<std::size_t>(k[d]);
+                for (int d = 0; d < D; ++d) c = c * static_cast<std::size_t>(gn[d]) + static_cast<std::size_t>((k[d] % gn[d] + gn[d]) % gn[d]);
                 const auto b = corder.begin() + static_cast<std::ptrdiff_t>(cstart[c]), e = corder.begin() + static_cast<std::ptrdiff_t>(cstart[c + 1]);
                 for (auto it = below ? b : std::upper_bound(b, e, static_cast<std::int32_t>(I)); it != e; ++it) {
                     if (!close(I, static_cast<std::size_t>(*it))) continue;
@@ -280,6 +302,8 @@ template <int D> struct ClusterLayout {
 struct ClusterPassParams {
     double sup2 = 4.0, alpha = 1.0, beta = 2.0, eta2 = 0.01, heat_eta2 = 1e-6;
     double wdp1 = 0.0;   // W(dp/h, h = 1) of the artificial stress
+    bool any_per = false, per[3] = {false, false, false};   // periodic axes (minimum image per lane)
+    double L[3] = {0, 0, 0}, inv_L[3] = {0, 0, 0};         // their periods and inverses
     int n_art = 4;
     bool coupled = false;
 };
@@ -297,6 +321,7 @@ SPH_AVX2 bool any(v4i m) { return __builtin_ia32_movmskpd256(reinterpret_cast<v4
 SPH_AVX2 bool all(v4i m) { return __builtin_ia32_movmskpd256(reinterpret_cast<v4d>(m)) == 15; }
 SPH_AVX2 v4d vsqrt(v4d a) { return __builtin_ia32_sqrtpd256(a); }
 SPH_AVX2 v4d vmax(v4d a, v4d b) { return __builtin_ia32_maxpd256(a, b); }
+SPH_AVX2 v4d vround(v4d a) { return __builtin_ia32_roundpd256(a, 0x08); }   // to nearest, no exceptions
 SPH_AVX2 double hsum(v4d a) { return (a[0] + a[1]) + (a[2] + a[3]); }
 SPH_AVX2 double hmax(v4d a) { return std::max(std::max(a[0], a[1]), std::max(a[2], a[3])); }
 #undef SPH_AVX2

@@ -38,10 +38,15 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
             const std::size_t sj = 4 * static_cast<std::size_t>(cl.cj[q]);
             v4d dx[D];
             v4d r2 = zero;
-            for (int d = 0; d < D; ++d) { dx[d] = xi[d] - load(col(C::X + d) + sj); r2 += dx[d] * dx[d]; }
+            for (int d = 0; d < D; ++d) {
+                dx[d] = xi[d] - load(col(C::X + d) + sj);
+                if (cp.any_per && cp.per[d]) dx[d] -= cp.L[d] * vround(dx[d] * cp.inv_L[d]);   // minimum image
+                r2 += dx[d] * dx[d];
+            }
             const v4d hij = 0.5 * (hi + load(col(C::H) + sj));
             v4i msk = r2 < sup2 * hij * hij;
             if (sj == 4 * I) msk &= lane > iiv;   // own cluster: each pair once
+            if (sj + 4 > cl.n) msk &= lane < splat(static_cast<double>(cl.n - sj));   // the padding of the last cluster
             if (!any(msk)) continue;
             const v4d ih = 1.0 / hij, r = vsqrt(r2);
             v4d fq, dfq;

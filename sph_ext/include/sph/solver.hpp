@@ -385,14 +385,20 @@ template <int D> class Solver {
         }
         // the cluster pass (cluster_pass.hpp) lists cluster pairs instead of the Verlet list
         const bool extra = P.kernel_correction || P.xsph_eps > 0.0 || P.heat;
-        const bool clustered = P.mechanics && D >= 2 && !P.kernel_correction && !(P.xsph_eps > 0.0) && !anyper && P.cluster_pass
+        const bool clustered = P.mechanics && D >= 2 && !P.kernel_correction && !(P.xsph_eps > 0.0) && P.cluster_pass
                                && (!fc.art || fc.n_int) && cluster_pass_available();
         const bool kind_changed = clustered != cluster_list_;
         if (need_rebuild(box) || kind_changed) {
             const double sup = ker.support() * (1.0 + P.neighbor_skin);
             cluster_list_ = clustered;
             if (clustered) {
-                cluster_.build(s.x.data(), s.h.data(), vol_.data(), n, sup);
+                bool per[D]; double blo[D], blen[D];
+                for (int d = 0; d < D; ++d) {
+                    per[d] = box.periodic[d]; blo[d] = box.lo[d]; blen[d] = box.hi[d] - box.lo[d];
+                    if (per[d] && sup * hmax > 0.5 * blen[d])   // as the cell list checks it
+                        throw std::invalid_argument("cell list: cutoff exceeds half the periodic box length in axis " + std::to_string(d));
+                }
+                cluster_.build(s.x.data(), s.h.data(), vol_.data(), n, sup, per, blo, blen);
                 off_.assign(n + 1, 0); nbr_.clear(); maxrow_ = 0;   // no particle list: n_pairs() is 0
             } else {
                 cl_.build(s.x.data(), n, sup * hmax, box);
@@ -805,6 +811,11 @@ template <int D> class Solver {
         ClusterPassParams cp;
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
         cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
+        for (int d = 0; d < D; ++d)
+            if (P.periodic[d]) {
+                cp.any_per = cp.per[d] = true;
+                cp.L[d] = P.box_hi[d] - P.box_lo[d]; cp.inv_L[d] = 1.0 / cp.L[d];
+            }
         const bool multi = nbody_ > 1 && !P.interbody_coupling;
         const auto row = cluster_row_for<D, K>(cluster_isa_used(P.cluster_isa), mode, art, multi, heat);
         const std::size_t blk = static_cast<std::size_t>(C::KO) * n4;
