@@ -106,7 +106,7 @@ template <int D> struct ClusterLayout {
         n = np; n4 = (n + kL - 1) / kL * kL; nc = n4 / kL;
         f.resize(static_cast<std::size_t>(ClusterCols<D>::NF) * n4);
         coff.assign(nc + 1, 0); cj.clear();
-        if (nc == 0) { perm.clear(); slot.clear(); n_giants = 0; return; }
+        if (nc == 0) { perm.clear(); slot.clear(); return; }
         sort_particles(x, vol);
         // boxes, their extents and the largest h of each cluster
         blo_.resize(nc * D); bhi_.resize(nc * D); bh_.resize(nc); ext_.resize(nc);
@@ -170,8 +170,6 @@ template <int D> struct ClusterLayout {
             std::vector<std::size_t> fill(cstart.begin(), cstart.end() - 1);
             for (std::size_t I = 0; I < nc; ++I) if (cof[I] < ncell) corder[fill[cof[I]]++] = static_cast<std::int32_t>(I);
         }
-        std::vector<char> giant(nc, 0);
-        for (const auto g : giants) giant[g] = 1;
         auto close = [&](std::size_t I, std::size_t J) {
             double d2 = 0.0;
             for (int d = 0; d < D; ++d) {
@@ -224,7 +222,7 @@ template <int D> struct ClusterLayout {
             const std::size_t I = static_cast<std::size_t>(II);
             std::vector<std::int32_t>& row = rows[I];
             row.clear();
-            if (!giant[I]) search(I, 1, row, nullptr);
+            if (ext_[I] <= elim) search(I, 1, row, nullptr);   // the giants search below
         }
         #pragma omp parallel for schedule(dynamic, 1) if (giants.size() > 8)
         for (long long gg = 0; gg < static_cast<long long>(giants.size()); ++gg) {
@@ -251,9 +249,7 @@ template <int D> struct ClusterLayout {
             *o++ = static_cast<std::int32_t>(I);
             std::copy(rows[I].begin(), rows[I].end(), o);
         }
-        n_giants = giants.size();
     }
-    std::size_t n_giants = 0;   // clusters of the last build tested against every cluster
 
   private:
     std::vector<double> blo_, bhi_, bh_, ext_;
@@ -289,7 +285,8 @@ template <int D> struct ClusterLayout {
   public:
     double* col(int k) { return f.data() + static_cast<std::size_t>(k) * n4; }
     const double* col(int k) const { return f.data() + static_cast<std::size_t>(k) * n4; }
-    // Fill the padding slots of the last cluster: far away, massless, out of every support.
+    // Fill the padding slots of the last cluster with finite values (positive h and rho: no division
+    // by zero); the row masks these lanes by index.
     void pad(double h) {
         for (std::size_t s = n; s < n4; ++s) {
             for (int k = 0; k < ClusterCols<D>::NF; ++k) col(k)[s] = 0.0;
@@ -305,7 +302,6 @@ struct ClusterPassParams {
     bool any_per = false, per[3] = {false, false, false};   // periodic axes (minimum image per lane)
     double L[3] = {0, 0, 0}, inv_L[3] = {0, 0, 0};         // their periods and inverses
     int n_art = 4;
-    bool coupled = false;
 };
 
 #if SPH_HAVE_CLUSTER_PASS

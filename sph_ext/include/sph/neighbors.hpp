@@ -41,8 +41,7 @@ template <int D> class CellList {
             for (int d = 0; d < D; ++d) {
                 len_[d] = hi_[d] - lo_[d];
                 if (!(len_[d] > 0)) throw std::invalid_argument("cell list: box must have hi > lo");
-                if (box.periodic[d] && cutoff > 0.5 * len_[d])
-                    throw std::invalid_argument("cell list: cutoff exceeds half the periodic box length in axis " + std::to_string(d));
+                if (box.periodic[d]) check_periodic_cutoff(cutoff, len_[d], d);
             }
         }
         std::size_t ncell_total = 1;
@@ -77,6 +76,13 @@ template <int D> class CellList {
         xc_.resize(n * D);   // positions in cell order (contiguous candidate loads)
         for (std::size_t k = 0; k < n; ++k)
             for (int d = 0; d < D; ++d) xc_[k * D + d] = x[static_cast<std::size_t>(sorted_[k]) * D + d];
+    }
+
+    // The minimum image is unique only for a cutoff of at most half the period (also checked by the
+    // cluster pass's list, sph/cluster_pass.hpp).
+    static void check_periodic_cutoff(double cutoff, double period, int axis) {
+        if (cutoff > 0.5 * period)
+            throw std::invalid_argument("cell list: cutoff exceeds half the periodic box length in axis " + std::to_string(axis));
     }
 
     // Separation x_i - x_j with the minimum-image convention in periodic axes.

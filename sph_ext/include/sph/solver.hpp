@@ -395,8 +395,7 @@ template <int D> class Solver {
                 bool per[D]; double blo[D], blen[D];
                 for (int d = 0; d < D; ++d) {
                     per[d] = box.periodic[d]; blo[d] = box.lo[d]; blen[d] = box.hi[d] - box.lo[d];
-                    if (per[d] && sup * hmax > 0.5 * blen[d])   // as the cell list checks it
-                        throw std::invalid_argument("cell list: cutoff exceeds half the periodic box length in axis " + std::to_string(d));
+                    if (per[d]) CellList<D>::check_periodic_cutoff(sup * hmax, blen[d], d);
                 }
                 cluster_.build(s.x.data(), s.h.data(), vol_.data(), n, sup, per, blo, blen);
                 off_.assign(n + 1, 0); nbr_.clear(); maxrow_ = 0;   // no particle list: n_pairs() is 0
@@ -418,8 +417,9 @@ template <int D> class Solver {
         const std::size_t nnz = nbr_.size();
         if (!fused) { pw_.resize(nnz); pdw_.resize(nnz); }
         const int nt = num_threads();
-        bufc_.resize(static_cast<std::size_t>(nt) * n * KC);
-        bufx_.resize(extra ? static_cast<std::size_t>(nt) * n * KX : 0);
+        const std::size_t blocks = clustered ? 1 : static_cast<std::size_t>(nt);   // the cluster pass sums into block 0
+        bufc_.resize(blocks * n * KC);
+        bufx_.resize(extra ? blocks * n * KX : 0);
         lap(1);
         // 3. pass B: kernel values, continuity, velocity gradient, XSPH, heat (+ momentum and energy when fused)
         const bool cubic = P.kernel == KernelKind::CubicSpline;
@@ -810,7 +810,7 @@ template <int D> class Solver {
         cl.pad(s.h[0]);
         ClusterPassParams cp;
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
-        cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.coupled = P.interbody_coupling;
+        cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art;
         for (int d = 0; d < D; ++d)
             if (P.periodic[d]) {
                 cp.any_per = cp.per[d] = true;
