@@ -87,7 +87,14 @@ def _fmt_s(seconds: float) -> str:
 
 
 class Progress:
-    """One line per finished run with counts, elapsed time and an ETA."""
+    """One line per finished run with counts, elapsed time and an ETA.
+
+    The ETA weighs the runs by ``RunSpec.cost`` once :meth:`plan` has named the pending
+    runs: worker-seconds per unit of cost, from the runs finished so far, times the cost
+    still to run, over the pool's workers.  A count-based ETA (elapsed / runs done × runs
+    left) misleads badly here, because the expensive runs start first.  Runs in flight
+    count as not started, so the estimate errs long.
+    """
 
     def __init__(self, study: str, total: int, stream=None):
         self.study, self.total = study, total
@@ -95,17 +102,37 @@ class Progress:
         self.t0 = time.perf_counter()
         self.stream = stream or sys.stderr
         self._walls: list[float] = []
+        self._cost: dict[str, float] = {}   # pending run id -> cost
+        self._workers = 1
+        self._cost_done = 0.0               # cost of the computed runs with a wall time
+
+    def plan(self, costs: Mapping[str, float], workers: int) -> None:
+        """The pending runs (run id -> ``RunSpec.cost``) and the pool's worker count."""
+        self._cost, self._workers = dict(costs), max(1, int(workers))
+
+    def eta_s(self) -> float | None:
+        """Seconds left, by run cost; None before a computed run has finished."""
+        if self._cost and self._cost_done > 0:
+            cost_left = sum(self._cost.values())
+            workers = min(self._workers, len(self._cost)) or 1
+            return sum(self._walls) / self._cost_done * cost_left / workers
+        computed = self.done - self.reused
+        if not self._cost and computed and self.total > self.done:
+            return (time.perf_counter() - self.t0) / computed * (self.total - self.done)
+        return None
 
     def update(self, run_id: str, status: str, wall: float | None, reused: bool = False) -> None:
         self.done += 1
         self.failed += status != DONE
         self.reused += reused
+        cost = self._cost.pop(run_id, None)
         if wall is not None and not reused:
             self._walls.append(wall)
+            if cost is not None:
+                self._cost_done += cost
         elapsed = time.perf_counter() - self.t0
-        left = self.total - self.done
-        computed = self.done - self.reused
-        eta = f", ETA ~{_fmt_s(elapsed / computed * left)}" if computed and left else ""
+        eta_s = self.eta_s() if self.total > self.done else None
+        eta = f", ETA ~{_fmt_s(eta_s)}" if eta_s is not None else ""
         what = "reused" if reused else (status if wall is None else f"{status} in {_fmt_s(wall)}")
         print(
             f"[{self.study}] {self.done}/{self.total} {run_id}: {what} "
@@ -258,7 +285,9 @@ def run_specs(
     if not pending:
         return batch
     pending.sort(key=lambda s: -s.cost)  # longest first (stable: design order among equals)
-    ex, close = make_executor(executor, min(workers, len(pending)), scheduler)
+    n_workers = 1 if executor == "inline" else min(workers, len(pending))
+    progress.plan({s.run_id: s.cost for s in pending}, n_workers)
+    ex, close = make_executor(executor, n_workers, scheduler)
     try:
         if ex is None:
             for spec in pending:

@@ -299,3 +299,23 @@ def test_the_resolved_configuration_is_kept_in_meta(tmp_path):
     folder.end(folder.begin(), DONE, 0.0)
     assert json.loads((folder.path / "config.json").read_text())["config"] == {"x": 2.0, "crash": False}
     assert json.loads((folder.path / "meta.json").read_text())["config_resolved"] == {"x": 2.0, "crash": False, "dim": 2}
+
+
+def test_eta_weighs_runs_by_cost():
+    """The most expensive run finishes first: a count-based ETA would call the rest of the
+    batch as long again per run; the cost-weighted one is worker-seconds per cost × cost left
+    / workers, here 80 s / 8 × (1 + 1 + 2) / 2 = 20 s."""
+    from tbcrun.study import Progress
+
+    out = io.StringIO()
+    p = Progress("s", 4, out)
+    p.plan({"big": 8.0, "a": 1.0, "b": 1.0, "c": 2.0}, workers=2)
+    p.update("big", DONE, 80.0)
+    assert p.eta_s() == pytest.approx(20.0)
+    assert "ETA ~20s" in out.getvalue()
+    p.update("c", DONE, 30.0)              # 110 s over cost 10 → 11 s per unit; 2 left on 2 workers
+    assert p.eta_s() == pytest.approx(11.0)
+    p.update("a", FAILED, None)             # no wall time: leaves the rate alone
+    assert p.eta_s() == pytest.approx(110.0 / 10.0 * 1.0 / 1)
+    p.update("b", DONE, 9.0)
+    assert "ETA" not in out.getvalue().splitlines()[-1]
