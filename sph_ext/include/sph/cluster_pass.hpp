@@ -12,8 +12,8 @@
 // It evaluates exactly the terms of the scalar pass (continuity, velocity gradient, momentum with
 // Monaghan AV and the optional artificial stress with an integer exponent, energy, AV dissipation,
 // max mu, heat conduction; the body-interface rule), fused or as the kinematics and force passes
-// of a Newtonian material, with the kernel's f_dfq shared through its template; only the order of
-// the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
+// of a Newtonian material, through the same functions (pair_terms.hpp, templated on the number
+// type like the kernel's f_dfq); only the order of the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
 // uses it in 2D and 3D when the CPU has AVX2 + FMA (checked at run time; the library itself is
 // compiled for x86-64-v2), params.cluster_pass is on and the evaluation needs nothing it lacks
 // (kernel correction, XSPH, a non-integer artificial-stress exponent, frozen mechanics);
@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 #include "kernels.hpp"
+#include "pair_terms.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define SPH_HAVE_CLUSTER_PASS 1

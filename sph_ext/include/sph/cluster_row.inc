@@ -1,6 +1,7 @@
 // Body of the cluster-pass row function, included by cluster_pass.hpp once per instruction set
 // with SPH_ROW_NAME (the function's name) and SPH_ROW_TARGET (its GCC target) defined; no include
-// guard on purpose.  Inside namespace sph, with the simd helpers of cluster_pass.hpp.
+// guard on purpose.  Inside namespace sph, with the simd helpers of cluster_pass.hpp; the pair
+// terms themselves are those of pair_terms.hpp, on 4 lanes.
 // Row I of the cluster-pair list: every particle of cluster I against the clusters J of its row.
 // out: the thread's accumulators, ClusterCols<D>::KO columns of n4 in sorted order (added to).
 // MODE: kFused (all terms), kKin (continuity, velocity gradient, heat), kFrc (momentum, energy,
@@ -17,7 +18,7 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
     const double* F = cl.f.data();
     auto col = [&](int k) { return F + static_cast<std::size_t>(k) * n4; };
     auto oc = [&](int k) { return out + static_cast<std::size_t>(k) * n4; };
-    const v4d zero = splat(0.0), sig = splat(K::sigma()), sup2 = splat(cp.sup2);
+    const v4d zero = splat(0.0), sup2 = splat(cp.sup2);
     const v4d lane = {0.0, 1.0, 2.0, 3.0};
     for (int ii = 0; ii < 4; ++ii) {
         const std::size_t si = 4 * I + ii;
@@ -48,12 +49,9 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
             if (sj == 4 * I) msk &= lane > iiv;   // own cluster: each pair once
             if (sj + 4 > cl.n) msk &= lane < splat(static_cast<double>(cl.n - sj));   // the padding of the last cluster
             if (!any(msk)) continue;
-            const v4d ih = 1.0 / hij, r = vsqrt(r2);
-            v4d fq, dfq;
-            K::f_dfq(r * ih, fq, dfq);
-            const v4d sk = sig * ipow<D>(ih);
-            const v4d wv = sk * fq;
-            const v4d dwr = keep(msk, sk * ih * ih * dfq);   // (dW/dr)/r, zero outside the support
+            v4d wv, dwr;
+            pair_terms::kernel<D, K>(vsqrt(r2), hij, wv, dwr);
+            dwr = keep(msk, dwr);   // zero outside the support
             // masked lanes carry exact zeros, also where a neighbour outside the support holds a NaN
             // (the scalar pass never looks at such a pair: the first bad particle stays the one named)
             v4d g[D], vij[D];
@@ -85,29 +83,23 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
                     const v4i valid = msk & (kj > zero) & ((cpi > zero) | (cpj > zero));
                     v4d dxg = zero;
                     for (int d = 0; d < D; ++d) dxg += dx[d] * g[d];
-                    const v4d kij = 4.0 * ki * kj / (ki + kj);
-                    const v4d lap = keep(valid, kij * (Ti - load(col(C::T) + sj)) * dxg / (r2 + cp.heat_eta2 * hij * hij));
+                    const v4d lap = keep(valid, pair_terms::conduction(ki, kj, Ti - load(col(C::T) + sj), dxg, r2, hij, cp.heat_eta2));
                     if (cp_i) dT += Vj * lap;
                     store(oc(C::kDT) + sj, load(oc(C::kDT) + sj) - Vi * keep(cpj > zero, lap));
                 }
             }
             if constexpr (FRC) {
                 // Monaghan AV for approaching pairs (vx < 0)
-                const v4i appr = msk & (vx < zero);
-                const v4d mu = keep(appr, hij * vx / (r2 + cp.eta2 * hij * hij));
-                const v4d cij = 0.5 * (csi + load(col(C::CS) + sj)), rij = 0.5 * (rhoi + load(col(C::RHO) + sj));
-                const v4d Pi = keep(appr, (-cp.alpha * cij * mu + cp.beta * mu * mu) / rij);
+                v4d mu, Pi;
+                pair_terms::monaghan_av(msk & (vx < zero), vx, r2, hij, csi, load(col(C::CS) + sj), rhoi, load(col(C::RHO) + sj),
+                                        cp.alpha, cp.beta, cp.eta2, mu, Pi);
                 mumax = vmax(mumax, -mu);
                 store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
-                // stress term T = sigma_i/rho_i^2 + sigma_j/rho_j^2 (+ artificial stress) within a body
-                v4d T[D * D];
-                for (int k = 0; k < D * D; ++k) T[k] = Ai[k] + load(col(C::A + k) + sj);
-                if constexpr (ART) {
-                    const v4d ratio = wv * ipow<D>(hij) / cp.wdp1;   // W(r, h_ij) / W(dp, h_ij)
-                    v4d fa = splat(1.0);
-                    for (int t = 0; t < cp.n_art; ++t) fa *= ratio;
-                    for (int k = 0; k < D * D; ++k) T[k] += (Ri[k] + load(col(C::R + k) + sj)) * fa;
-                }
+                // stress term within a body (+ artificial stress)
+                v4d Aj[D * D], Rj[D * D], T[D * D], fn = zero;
+                for (int k = 0; k < D * D; ++k) { Aj[k] = load(col(C::A + k) + sj); if constexpr (ART) Rj[k] = load(col(C::R + k) + sj); }
+                if constexpr (ART) fn = pair_terms::ipow_n(pair_terms::art_ratio<D>(wv, hij, cp.wdp1), cp.n_art);
+                pair_terms::stress_term<D, ART>(Ai, Aj, Ri, Rj, fn, T);
                 if constexpr (MULTI) {
                     if (!all(same | ~msk)) {   // across a body interface: compression only
                         const v4d pp = -(ppi + load(col(C::PP) + sj));
@@ -115,16 +107,12 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
                             for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
                     }
                 }
-                v4d w = -Pi * vg;
+                v4d F[D];
+                const v4d w = pair_terms::momentum_energy<D>(msk, T, g, vij, vg, Pi, F);
                 for (int a = 0; a < D; ++a) {
-                    v4d tg = zero;
-                    for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
-                    tg = keep(msk, tg);
-                    const v4d Fa = tg - g[a] * Pi;
-                    acc[a] += Fa * mj;
+                    acc[a] += F[a] * mj;
                     double* p = oc(S::kA + a) + sj;
-                    store(p, load(p) - Fa * mi);
-                    w += vij[a] * tg;
+                    store(p, load(p) - F[a] * mi);
                 }
                 de -= 0.5 * mj * w;
                 store(oc(S::kDE) + sj, load(oc(S::kDE) + sj) - 0.5 * mi * w);

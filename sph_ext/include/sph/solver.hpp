@@ -42,6 +42,7 @@
 #include "linalg.hpp"
 #include "material.hpp"
 #include "neighbors.hpp"
+#include "pair_terms.hpp"
 #include "state.hpp"
 
 namespace sph {
@@ -588,7 +589,6 @@ template <int D> class Solver {
     }
 
     struct ForceCtx { double wdp1 = 0.0; int n_art = 4; bool n_int = true; bool art = false; };
-    static double ipow_rt(double x, int k) { double r = 1.0; for (int t = 0; t < k; ++t) r *= x; return r; }
 
     // Per-thread pair accumulators, one block of n particles per thread (no atomics, no shared
     // writes): core = acceleration, de/dt, AV dissipation, drho sum, max mu, velocity gradient L;
@@ -607,7 +607,7 @@ template <int D> class Solver {
         constexpr bool KIN = MODE != PassMode::Frc, FRC = MODE != PassMode::Kin;
         const std::size_t n = s.n;
         const auto& P = params;
-        const double sup2 = K::support * K::support, sig = K::sigma();
+        const double sup2 = K::support * K::support;
         const bool per = cl_.any_periodic(), mech = P.mechanics, coupled = P.interbody_coupling;
         const bool xsph = P.xsph_eps > 0.0, kc = P.kernel_correction, heat = P.heat;
         const double* X = s.x.data(); const double* Vv = s.v.data(); const double* H = s.h.data();
@@ -665,16 +665,7 @@ template <int D> class Solver {
                     for (int t = 0; t < ns; ++t) { sw[t] = pw_[q0 + sel[t]]; sdw[t] = pdw_[q0 + sel[t]]; }
                 } else {
                     #pragma omp simd
-                    for (int t = 0; t < ns; ++t) {
-                        const double hij = shh[t];
-                        const double ih = 1.0 / hij;
-                        const double r = std::sqrt(sr2[t]);
-                        double fq, dfq;
-                        K::f_dfq(r * ih, fq, dfq);
-                        const double sk = sig * ipow<D>(ih);
-                        sw[t] = sk * fq;
-                        sdw[t] = sk * ih * ih * dfq;   // (dW/dr)/r
-                    }
+                    for (int t = 0; t < ns; ++t) pair_terms::kernel<D, K>(std::sqrt(sr2[t]), shh[t], sw[t], sdw[t]);
                     if constexpr (MODE == PassMode::Kin)
                         for (int t = 0; t < ns; ++t) { pw_[q0 + sel[t]] = sw[t]; pdw_[q0 + sel[t]] = sdw[t]; }
                 }
@@ -714,8 +705,7 @@ template <int D> class Solver {
                             const Material& mtj = materials[s.mat[j]];
                             const double kj = mtj.thermal.k;
                             if (kj > 0 && (cpi > 0 || mtj.thermal.cp > 0)) {
-                                const double kij = 4.0 * ki * kj / (ki + kj);
-                                const double lap = kij * (s.T[i] - s.T[j]) * dot(dx, g) / (r2 + P.heat_eta2 * hij * hij);
+                                const double lap = pair_terms::conduction(ki, kj, s.T[i] - s.T[j], dot(dx, g), r2, hij, P.heat_eta2);
                                 if (cpi > 0) dT += VOL[j] * lap;
                                 if (mtj.thermal.cp > 0) Xj[kDT] -= voli * lap;
                             }
@@ -724,33 +714,31 @@ template <int D> class Solver {
                     if constexpr (FRC) {
                         // Monaghan AV for approaching pairs (vx < 0), evaluated without a branch
                         const double vx = dot(vij, dx);
-                        const bool appr = vx < 0.0;
-                        const double mu = appr ? hij * vx / (r2 + P.av_eta2 * hij * hij) : 0.0;
-                        const double cij = 0.5 * (csi + CS[j]);
-                        const double rij = 0.5 * (rhoi + RHO[j]);
-                        const double Pi = appr ? (-P.av_alpha * cij * mu + P.av_beta * mu * mu) / rij : 0.0;
+                        double mu, Pi;
+                        pair_terms::monaghan_av(vx < 0.0, vx, r2, hij, csi, CS[j], rhoi, RHO[j], P.av_alpha, P.av_beta,
+                                                P.av_eta2, mu, Pi);
                         mumax = std::max(mumax, -mu);
                         Cj[kMU] = std::max(Cj[kMU], -mu);
                         M T;
                         if (same) {
-                            T = Ai + M::load(AO + j * D * D);
+                            const M Aj = M::load(AO + j * D * D);
                             if (fc.art) {
-                                const double wdp = fc.wdp1 / ipow<D>(hij);   // W(dp, h_ij)
-                                const double ratio = wv / wdp;
-                                const double f = fc.n_int ? ipow_rt(ratio, fc.n_art) : std::pow(ratio, P.art_stress_n);
-                                T += (Ri + M::load(RR + j * D * D)) * f;
+                                const double ratio = pair_terms::art_ratio<D>(wv, hij, fc.wdp1);
+                                const double f = fc.n_int ? pair_terms::ipow_n(ratio, fc.n_art) : std::pow(ratio, P.art_stress_n);
+                                const M Rj = M::load(RR + j * D * D);
+                                pair_terms::stress_term<D, true>(&Ai.c[0][0], &Aj.c[0][0], &Ri.c[0][0], &Rj.c[0][0], f, &T.c[0][0]);
+                            } else {
+                                pair_terms::stress_term<D, false, double>(&Ai.c[0][0], &Aj.c[0][0], nullptr, nullptr, 0.0, &T.c[0][0]);
                             }
                         } else {  // across a body interface: compression only
-                            const double pi_ = std::max(s.p[i], 0.0) / (rhoi * rhoi);
-                            const double pj_ = std::max(s.p[j], 0.0) / (RHO[j] * RHO[j]);
-                            for (int d = 0; d < D; ++d) T(d, d) = -(pi_ + pj_);
+                            const double pp = pair_terms::interface_pressure(s.p[i], rhoi) + pair_terms::interface_pressure(s.p[j], RHO[j]);
+                            for (int d = 0; d < D; ++d) T(d, d) = -pp;
                         }
-                        const V Tg = matvec(T, g);
-                        const V F = Tg - g * Pi;
+                        V F;
+                        const double w = pair_terms::momentum_energy<D>(true, &T.c[0][0], g.c, vij.c, vg, Pi, F.c);
                         const double mj = MS[j];
                         acc += F * mj;
                         for (int d = 0; d < D; ++d) Cj[kA + d] -= F[d] * mi;
-                        const double w = dot(vij, Tg) - Pi * vg;
                         de -= 0.5 * mj * w; Cj[kDE] -= 0.5 * mi * w;
                         eav += 0.5 * mj * Pi * vg; Cj[kEAV] += 0.5 * mi * Pi * vg;
                     }
@@ -795,7 +783,7 @@ template <int D> class Solver {
                 for (int d = 0; d < D; ++d) { cl.col(C::X + d)[sl] = s.x[i * D + d]; cl.col(C::V + d)[sl] = s.v[i * D + d]; }
                 cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
                 cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
-                cl.col(C::PP)[sl] = std::max(s.p[i], 0.0) / (s.rho[i] * s.rho[i]);
+                cl.col(C::PP)[sl] = pair_terms::interface_pressure(s.p[i], s.rho[i]);
                 if (heat) {
                     const auto& th = materials[s.mat[i]].thermal;
                     cl.col(C::T)[sl] = s.T[i]; cl.col(C::KT)[sl] = th.k; cl.col(C::CPF)[sl] = th.cp > 0.0 ? 1.0 : 0.0;
