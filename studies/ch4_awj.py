@@ -46,7 +46,10 @@ Measured (jet: full matrix, 2026-12-16/17, 2 workers, the 11 jet runs in 87 min 
 2.5 µm run 87 min of it, the matrix runs 5.4–11.4 min each; series G and its checks:
 2026-12-17, 2 workers, about 75 min wall, of which the two dx 1.25 µm runs ~26 min each
 (157,116 particles) and the two SPEC-target runs 13–14 min each; a series G run at dx 2.5 µm
-takes 160–200 s on 1 thread). Goal 3 h.
+takes 160–200 s on 1 thread; all on the AMD EPYC VM with the scalar pair pass). The whole
+full study, measured in one run on 2026-12-17 (Intel Xeon VM, cluster pass, 2 workers,
+benchmarks/study_times.py): 34 runs in 1 h 34 min wall, 187 min of run time, the dx 2.5 µm jet
+run 57 min of it. Goal 3 h.
 
 * Series G (absorbing, dx 2.5 µm): ER by the SPEC rule = 1.37 / 2.33 / 3.96 / 4.92 kg/kg at
   30 / 45 / 60 / 90°, R_abr = 0.018–0.063 kg/s. Zeng–Kim's angle dependence follows with one
