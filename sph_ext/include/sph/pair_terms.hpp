@@ -67,14 +67,15 @@ SPH_INLINE double interface_pressure(double p, double rho) { return std::max(p, 
 // so that the energy rates are exactly the work of the momentum terms.  T grad is kept where m holds.
 template <int D, class R, class Mk>
 SPH_INLINE R momentum_energy(Mk m, const R* T, const R* g, const R* vij, R vg, R Pi, R* F) {
-    R vtg = R{};
+    R tg[D];
     for (int a = 0; a < D; ++a) {
-        R tg = R{};
-        for (int b = 0; b < D; ++b) tg += T[a * D + b] * g[b];
-        tg = keep(m, tg);
-        F[a] = tg - g[a] * Pi;
-        vtg += vij[a] * tg;
+        tg[a] = R{};
+        for (int b = 0; b < D; ++b) tg[a] += T[a * D + b] * g[b];
+        tg[a] = keep(m, tg[a]);
     }
+    for (int a = 0; a < D; ++a) F[a] = tg[a] - g[a] * Pi;
+    R vtg = R{};
+    for (int a = 0; a < D; ++a) vtg += vij[a] * tg[a];
     return vtg - Pi * vg;
 }
 
