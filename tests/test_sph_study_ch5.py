@@ -34,8 +34,17 @@ def test_runs_and_page(outcomes):
     assert set(out) == {"h20-v5-r0-rake26.6", "h30-v5-r0-rake26.6", "h40-v5-r0-rake26.6", "ref3d-slab",
                         "ref3d-plane-strain"}
     assert all(o.ok for o in out.values()), {k: o.error for k, o in out.items()}
-    for f in ("index.html", "fx_tmax_time.png", "fx_vs_depth.png", "chip_form.png", "cutting_runs.csv"):
+    for f in ("index.html", "fx_tmax_time.png", "fx_vs_depth.png", "chip_form.png", "cutting_runs.csv",
+              "main_effects.png", "main_effects.csv"):
         assert (root / "rep" / "ch5" / f).stat().st_size > 100
+    # depth is the only factor with two or more levels here, so its marginal means are the runs themselves
+    import json
+
+    eff = json.loads((root / "rep" / "ch5" / "metrics.json").read_text())["main_effects"]["fx_stable_N_per_m"]
+    assert list(eff["means"]) == ["depth_of_cut_m"]
+    assert eff["means"]["depth_of_cut_m"] == pytest.approx(
+        [out[f"h{d}-v5-r0-rake26.6"].metrics["fx_stable_N_per_m"] for d in (20, 30, 40)], rel=1e-9)
+    assert eff["r2_additive"] == pytest.approx(1.0, abs=1e-9)
     assert (out["h20-v5-r0-rake26.6"].folder.path / "vtu" / "series.pvd").is_file()
 
 

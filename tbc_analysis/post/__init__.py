@@ -1,5 +1,6 @@
-"""Small reusable post-processing helpers (signals, spectra)."""
+"""Small reusable post-processing helpers (signals, spectra, design-matrix effects)."""
 
+from .doe import MainEffects, main_effects
 from .signal import dominant_period
 
-__all__ = ["dominant_period"]
+__all__ = ["MainEffects", "dominant_period", "main_effects"]
