@@ -27,19 +27,28 @@ force is the peaks of intermittent contact. The quick fidelity (s = 100) is iner
 it exercises the pipeline and gives trends, not the cutting force. The full fidelity is
 unscaled (s = 1) with a check at s = 10.
 
-Plane strain against 3D (``ref3d_scene``, measured 2026-12-17: 20 µm, 5 m/s, sharp, 26.6°, s = 1,
-dx 2.5 µm, 12 columns, 80 µm tall, 60 µm of travel; the 3D slab is 2 columns across, periodic,
-12,288 particles, with the gap material between the cylinders that the section through their
-axes omits): the slab lowers the stable F_x from 513 to 403 N/m (−21 %), the peak F_x from 1667 to
-960 N/m (−42 %), the stable F_z by 18 %, the tool work per width by 21 % and the maximum temperature
-rise by 21 % (79 → 66 °C); its force fluctuates less (std 46 against 143 N/m) and its chip holds
-together (largest fragment 92 % of the chip against 15 %, 86 against 36 fragments in all, the 3D
-count over 8 times the particles). So the plane-strain section overstates the cutting force by
-about a quarter (stable) to three quarters (peak). The 2D block reproduces the full block's stable
-force (513 against 515 N/m for h20-v5-r0-rake26.6). Wall: 210 s (2D) against 6831 s (3D, one
-thread, sharing the 2 cores with 3–4 other jobs), 32×. The quick pair (dx 5 µm, s = 100) has no
-gap material (2 × 2 particles per column), so its slab stays uniform across: −3 % stable, +2 %
-peak, the 3D discretisation alone.
+Plane strain against 3D (``ref3d_scene``: 20 µm, 5 m/s, sharp, 26.6°, s = 1, dx 2.5 µm, 12 columns,
+80 µm tall, 60 µm of travel; the 3D slab is 2 columns across, periodic, 12,288 particles, with the
+gap material between the cylinders that the section through their axes omits). Measured in the
+whole `make ch5` run of 2026-12-18 (commit 1052cba): the slab lowers the stable F_x from 479 to
+365 N/m (−24 %), the peak F_x from 1667 to 960 N/m (−42 %) and the stable F_z by 28 %; its force
+fluctuates less (std 49 against 148 N/m) and its chip holds together (largest fragment 93 % of the
+chip against 28 %). The maximum temperature is 60 °C in plane strain and 66 °C in 3D. The first
+measurement (2026-12-17, before the cluster pass) gave the same peaks to four digits but stable
+F_x 513 / 403 N/m and maximum temperatures 79 / 66 °C: the stable force of the fractured chip
+moves by 7–9 % between builds whose rates agree to 1e-14, and the single-particle maximum
+temperature by up to 25 %, so read the 2D/3D change of T_max as unresolved (−21 % then +15 %),
+not as a result. So the plane-strain section overstates the cutting force by about a quarter
+(stable) to three quarters (peak). The small 2D block gives 479 N/m against 556 N/m for the full
+block's h20-v5-r0-rake26.6 (−14 %). Wall: 77 s (2D) against 3626 s (3D, one thread, the other
+core busy with the matrix), 47×. The quick pair (dx 5 µm, s = 100) has no gap material
+(2 × 2 particles per column), so its slab stays uniform across: −3 % stable, +2 % peak, the 3D
+discretisation alone.
+
+Wall time of the whole full matrix (29 runs, 2 workers, 2-core Intel Xeon VM, 2026-12-18):
+8,277 s (2 h 18 min) against the 3 h goal, 276 min of run time; matrix runs 10.5–13.7 min at
+2.5 m/s and 5.2–6.9 min at 5 m/s, the 3D slab 60 min
+(``benchmarks/results/study_times-20261218T002630Z.json``).
 """
 from __future__ import annotations
 
