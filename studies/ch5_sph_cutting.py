@@ -123,10 +123,10 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
     return run(run_cfg, ctx.outdir, progress=ctx.progress)
 
 
-_FACTORS = (("depth_of_cut_m", "depth of cut (µm)", 1e6), ("speed_m_per_s", "speed (m/s)", 1.0),
-            ("edge_radius_m", "edge radius (µm)", 1e6), ("rake_deg", "rake (°)", 1.0))
-_RESPONSES = (("fx_stable_N_per_m", "stable F_x (N/m)", 1.0), ("fx_max_N_per_m", "peak F_x (N/m)", 1.0),
-              ("T_max_C", "max T (°C)", 1.0), ("chip_fragments", "chip fragments", 1.0))
+_FACTORS = (("depth_of_cut_m", "depth of cut", "µm", 1e6), ("speed_m_per_s", "speed", "m/s", 1.0),
+            ("edge_radius_m", "edge radius", "µm", 1e6), ("rake_deg", "rake", "°", 1.0))   # key, name, unit, scale
+_RESPONSES = (("fx_stable_N_per_m", "stable F_x (N/m)"), ("fx_max_N_per_m", "peak F_x (N/m)"),
+              ("T_max_C", "max T (°C)"), ("chip_fragments", "chip fragments"))
 
 
 def _effects(main, page, metrics, plt) -> None:
@@ -137,10 +137,11 @@ def _effects(main, page, metrics, plt) -> None:
     factors = [f for f in _FACTORS if len({r[f[0]] for r in runs}) > 1]
     if not factors:
         return
+    page.heading("Effects of depth, speed, edge radius and rake")
     fig, ax = plt.subplots(len(_RESPONSES), len(factors), figsize=(3.2 * len(factors), 2.4 * len(_RESPONSES)),
                            squeeze=False, sharey="row")
     rows, out = [], {}
-    for i, (key, label, scale) in enumerate(_RESPONSES):
+    for i, (key, label) in enumerate(_RESPONSES):
         try:
             me = main_effects(runs, [f[0] for f in factors], key)
         except ValueError as exc:   # e.g. too few runs for a subset matrix
@@ -149,23 +150,22 @@ def _effects(main, page, metrics, plt) -> None:
         out[key] = dict(r2_additive=me.r2_additive, grand_mean=me.grand_mean,
                         levels={f: [float(v) for v in me.levels[f]] for f in me.levels},
                         means=me.means, span={f: me.span(f) for f in me.levels})
-        rows.append([label, *[me.span(f[0]) * scale for f in factors], me.r2_additive])
-        for j, (fk, flabel, fscale) in enumerate(factors):
+        rows.append([label, *[me.span(f[0]) for f in factors], me.r2_additive])
+        for j, (fk, name, unit, fscale) in enumerate(factors):
             a = ax[i, j]
-            a.plot([v * fscale for v in me.levels[fk]], [m * scale for m in me.means[fk]], "o-", color="C0")
-            a.axhline(me.grand_mean * scale, color="0.6", lw=0.8, ls=":")
+            a.plot([v * fscale for v in me.levels[fk]], me.means[fk], "o-", color="C0")
+            a.axhline(me.grand_mean, color="0.6", lw=0.8, ls=":")
             if i == len(_RESPONSES) - 1:
-                a.set_xlabel(flabel)
+                a.set_xlabel(f"{name} ({unit})")
             if j == 0:
                 a.set_ylabel(label)
-    page.heading("Effects of depth, speed, edge radius and rake")
     page.figure(fig, "main_effects", "Main effects over the matrix: the mean of each response at each level of a "
                 "factor, averaged over the other factors' levels (additive least-squares model, so a failed run does "
                 "not bias the means); dotted: the grand mean.")
     plt.close(fig)
-    page.table("Effect size: largest minus smallest marginal mean per factor; R² of the additive model (near 1: "
-               "the factors act independently, lower: they interact)",
-               ["response", *[f"{f[1]} span" for f in factors], "R² additive"], rows, csv_name="main_effects.csv")
+    page.table("Effect size: largest minus smallest marginal mean per factor, in the response's unit; R² of the "
+               "additive model (near 1: the factors act independently, lower: they interact)",
+               ["response", *[f"span over {f[1]}" for f in factors], "R² additive"], rows, csv_name="main_effects.csv")
     metrics["main_effects"] = out
 
 

@@ -5,6 +5,7 @@ rate-independent mechanics under mass scaling (s, v) → (s/4, 2v)."""
 from __future__ import annotations
 
 import io
+import json
 
 import numpy as np
 import pytest
@@ -38,8 +39,6 @@ def test_runs_and_page(outcomes):
               "main_effects.png", "main_effects.csv"):
         assert (root / "rep" / "ch5" / f).stat().st_size > 100
     # depth is the only factor with two or more levels here, so its marginal means are the runs themselves
-    import json
-
     eff = json.loads((root / "rep" / "ch5" / "metrics.json").read_text())["main_effects"]["fx_stable_N_per_m"]
     assert list(eff["means"]) == ["depth_of_cut_m"]
     assert eff["means"]["depth_of_cut_m"] == pytest.approx(
@@ -113,8 +112,6 @@ def test_plane_strain_against_the_periodic_3d_slab(outcomes, tmp_path):
     Against plane strain it differs by the 3D kernel and neighbourhood only, the same cut: measured
     on this short block (25 µm travel) tool work per width -19 %, peak F_x +11 %, stable F_x -23 %
     (within its fluctuation, std 1000 N/m); on the quick block (60 µm travel) -7 %, +2 %, -3 %."""
-    import json
-
     from tbcrun.config import replace
 
     root, out = outcomes
