@@ -1,7 +1,8 @@
 """DEM bond calibration (issue #3): tune the bonded-particle material to SPEC §1.
 
 * :func:`load_params` – the calibrated, validated parameters every production
-  DEM scene reads (``calibration/params/<name>.json``);
+  DEM scene reads (``calibration/params/<name>.json``; the reader is
+  :mod:`yade_scripts.params_file`, which the scenes import directly);
 * :func:`calibrate` – the harness (``python -m calibration run [--quick]``);
 * targets and tolerances in :mod:`calibration.targets`.
 

@@ -101,6 +101,53 @@ def test_missing_file_names_available(tmp_path):
         load_params("no-such-set")
 
 
+def test_scenes_read_parameter_files_without_importing_the_harness():
+    """The dependency runs one way: every scene module, and the scene calls that read a
+    parameter file (``inputs()``, ``material()``, the session material), import no
+    ``calibration`` module at all; the material they read is the committed file's."""
+    code = r"""
+import json, pkgutil, sys, importlib
+import yade_scripts
+mods = [m.name for m in pkgutil.iter_modules(yade_scripts.__path__)]
+for m in mods:
+    importlib.import_module("yade_scripts." + m)
+from yade_scripts.cutting import CuttingConfig
+from yade_scripts.indentation import IndentationConfig
+from yade_scripts.bonded_material import MaterialConfig, session_material
+inp = CuttingConfig().inputs()
+assert IndentationConfig().inputs() == inp
+mat = session_material(MaterialConfig())
+assert CuttingConfig().material().young_Pa == mat.young_Pa
+print(json.dumps({"modules": mods, "young_Pa": mat.young_Pa,
+                  "input_young_Pa": inp["calibration:tbc"]["young_Pa"],
+                  "calibration_modules": sorted(k for k in sys.modules
+                                                if k.split(".")[0] == "calibration")}))
+"""
+    res = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert {"cutting", "indentation", "bonded_material", "params_file",
+            "three_point_bend"} <= set(out["modules"])
+    assert out["calibration_modules"] == []
+    raw = json.loads((REPO / "calibration" / "params" / "tbc.json").read_text())
+    assert out["young_Pa"] == raw["material"]["young_Pa"]
+    assert out["input_young_Pa"] == raw["material"]["young_Pa"]
+
+
+def test_calibration_params_is_the_scene_reader():
+    """``calibration.params`` re-exports the one reader (no second copy to drift)."""
+    import calibration
+    import calibration.params as cp
+    import yade_scripts.params_file as pf
+
+    for name in ("load_params", "params_from_mapping", "params_input", "write_params",
+                 "CalibratedParams"):
+        assert getattr(cp, name) is getattr(pf, name)
+    assert calibration.load_params is pf.load_params
+    assert pf.PARAMS_DIR == REPO / "calibration" / "params"
+
+
 def test_written_file_round_trips(tmp_path):
     from calibration.params import CalibratedParams, load_params, write_params
 

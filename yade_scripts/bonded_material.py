@@ -135,7 +135,7 @@ def session_material(fallback: MaterialConfig) -> MaterialConfig:
     """The committed calibrated material (``calibration/params/tbc.json``) for a script run
     in a YADE session, else ``fallback`` with a printed reason (a checkout without it)."""
     try:
-        from calibration import load_params
+        from yade_scripts.params_file import load_params
 
         return load_params("tbc").material
     except Exception as exc:  # noqa: BLE001 - a session without a parameter file

@@ -88,7 +88,7 @@ class CuttingConfig(ColumnarScene, Config):
 
     def inputs(self) -> dict:
         """The calibrated material this scene reads (part of the run's identity)."""
-        from calibration import params_input
+        from yade_scripts.params_file import params_input
 
         return params_input(self.params)
 
@@ -105,7 +105,7 @@ class CuttingConfig(ColumnarScene, Config):
         from tbcrun.config import replace
 
         if self.params:
-            from calibration import load_params
+            from yade_scripts.params_file import load_params
 
             mat = load_params(self.params).material
         else:

@@ -137,7 +137,7 @@ class IndentationConfig(Config):
         """The calibrated material and the image this scene reads (part of the run's identity)."""
         import hashlib
 
-        from calibration import params_input
+        from yade_scripts.params_file import params_input
 
         out = params_input(self.params)
         if self.image:
@@ -426,7 +426,7 @@ def build(cfg: IndentationConfig) -> dict[str, object]:
     from yade_scripts import bonded_material as bm
 
     if cfg.params:
-        from calibration import load_params
+        from yade_scripts.params_file import load_params
 
         mat_cfg = load_params(cfg.params).material
     else:
