@@ -137,8 +137,10 @@ def _fourier(x, t, L, alpha, nterms=400):
     return np.sum(32 / (n * np.pi) ** 3 * np.sin(n * np.pi * x / L) * np.exp(-((n * np.pi / L) ** 2) * alpha * t), axis=0)
 
 
-def _heat(n, kernel, hdx):
-    """Rod [0, L], T = 0 at both ends, T0 = 4x(L-x)/L^2, as the odd periodic extension on [-L, L]."""
+def heat_rod(n, kernel, hdx, T0):
+    """Periodic rod [-L, L] of zirconia (SPEC §6), L = 100 µm, 2n particles, initial T = T0(x) [K]
+    (x in m), heat conduction only, run to t = 0.05 L^2 / alpha; returns (state, x [m], L [m],
+    alpha [m^2/s]).  Also used by tests/test_analytic_post_convergence.py."""
     L, rho, k, cp = 1e-4, 5850.0, 2.0, 278.0  # zirconia, SPEC §6
     alpha = k / (rho * cp)
     dx = L / n
@@ -147,9 +149,16 @@ def _heat(n, kernel, hdx):
     x = -L + (np.arange(2 * n) + 0.5) * dx
     sim.add_block(x[:, None], m, dx, h_over_dx=hdx, T=0.0)
     s = sim.build()
-    s.T[:] = np.sign(x) * 4 * np.abs(x) * (L - np.abs(x)) / L**2
+    s.T[:] = T0(x)
     s.initialize()
     s.run_until(0.05 * L**2 / alpha)
+    return s, x, L, alpha
+
+
+def _heat(n, kernel, hdx):
+    """Rod [0, L], T = 0 at both ends, T0 = 4x(L-x)/L^2, as the odd periodic extension on [-L, L]."""
+    L = 1e-4
+    s, x, L, alpha = heat_rod(n, kernel, hdx, lambda x: np.sign(x) * 4 * np.abs(x) * (L - np.abs(x)) / L**2)
     Te = np.sign(x) * _fourier(np.abs(x), s.time, L, alpha)
     return np.sqrt(np.mean((s.T - Te) ** 2)) / np.abs(Te).max()
 
