@@ -9,6 +9,7 @@ grinding   -- maximum undeformed chip thickness, critical wheel speed (Malkin)
 cutting    -- Liu et al. and Williams et al. cutting forces; HEL yield stress
 erosion    -- Zeng & Kim AWJ erosion volumes and rate
 toughness  -- SENB three-point-bend toughness (ASTM E399)
+size_effect-- Bažant's size-effect law fit (K_∞, G_f), RILEM work of fracture
 hertz      -- Hertz contact and impact
 heat       -- 1D slab transient conduction, Fourier series
 impact     -- elastic bar on a rigid wall (1D waves)
@@ -28,6 +29,8 @@ from .hertz import (HERTZ_CONTACT_TIME_CONSTANT, effective_mass, effective_modul
                     effective_radius, hertz_contact_radius, hertz_contact_time, hertz_force,
                     hertz_max_force, hertz_max_overlap, hertz_max_pressure)
 from .impact import BarImpact, bar_wall_impact, p_wave_modulus
+from .size_effect import (SizeEffectFit, WorkOfFracture, fit_size_effect, senb_nominal_strength,
+                          senb_size_effect_g, size_effect_strength, work_of_fracture)
 from .toughness import SENBValidityWarning, senb_geometry_factor, senb_toughness
 
 __all__ = [
@@ -39,6 +42,8 @@ __all__ = [
     "ZENG_KIM_BETA_NOTE", "ZENG_KIM_DIMENSION_NOTE", "ZENG_KIM_SPEC", "ZengKimVolumes",
     "zeng_kim_beta", "zeng_kim_volumes", "zeng_kim_rate", "fit_zeng_kim_efficiency", "sphere_mass",
     "SENBValidityWarning", "senb_geometry_factor", "senb_toughness",
+    "SizeEffectFit", "WorkOfFracture", "fit_size_effect", "senb_nominal_strength",
+    "senb_size_effect_g", "size_effect_strength", "work_of_fracture",
     "HERTZ_CONTACT_TIME_CONSTANT", "effective_modulus", "effective_radius", "effective_mass",
     "hertz_force", "hertz_contact_radius", "hertz_max_overlap", "hertz_max_force",
     "hertz_max_pressure", "hertz_contact_time",
