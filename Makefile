@@ -14,12 +14,13 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch4 ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
 	@sed -n '2,4p' $(ROOT)/Makefile | sed 's/^# *//'
 	@echo "  make ch3      – SPH particle impact (SPEC §4)"
+	@echo "  make ch3-convergence – ch3 plus its grid-convergence set (every V_z at dx 5/2.5/1.25/0.625 um; reuses ch3's runs)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
 	@echo "  make ch5-convergence – ch5 plus its dx 1.25 um accuracy reference (reuses ch5's runs)"
@@ -90,6 +91,13 @@ demo: setup
 # --- studies --------------------------------------------------------------
 ch3: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS)
+
+# ch3 with its grid-convergence set: the normal impact at every V_z of the design at dx 5, 2.5, 1.25
+# and 0.625 um (ratio 2, the same window after contact); GCI table and speed-accuracy chart on the
+# ch3 page (reuses ch3's runs; resumable)
+ch3-convergence: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
+	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]'
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

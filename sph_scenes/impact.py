@@ -135,35 +135,70 @@ def _von_mises(S: np.ndarray) -> np.ndarray:
     return np.sqrt(3.0 * j2)
 
 
+CRATER_SMOOTHING_M = 5e-6       # Gaussian width of the smoothed crater depth (fixed, not a dx multiple)
+CRATER_THRESHOLD_M = 0.1e-6     # depth threshold of the fixed-threshold crater area
+
+
 def crater(x0: np.ndarray, x1: np.ndarray, z_surface: float, dx: float, dim: int, radius: float,
-           x_centre=None):
+           x_centre=None, smoothing_m: float = CRATER_SMOOTHING_M, threshold_m: float = CRATER_THRESHOLD_M):
     """Crater from the original surface particles (top row, initial z > z_surface - dx).
 
     depth(x) = z0 - z (downward displacement, clipped at 0); returns depth_m (maximum),
     width_m (2D: extent where depth > dx/4) or area_m2 (3D: projected area where depth > dx/4),
-    volume (2D: cross-section area m^2; 3D: m^3) and the profile (x, depth) along the x axis."""
+    volume (2D: cross-section area m^2; 3D: m^3) and the profile (x, depth) along the x axis.
+
+    Two measures with fixed physical lengths in place of particle-based ones, kept beside the old
+    ones (grid convergence of ch3, issue 24):
+
+    * ``depth_smoothed_m``: the profile (depth against the particles' final x, linearly
+      interpolated onto a fixed 0.05 µm grid) averaged with a Gaussian weight
+      exp(-((x - x_d)/smoothing_m)^2) around the deepest particle x_d.  ``depth_m`` is the
+      displacement of one particle, the deepest of the few (dx 5 µm) or many (dx 0.625 µm) that
+      rest on the crater floor: a maximum over more samples of a floor with particle-scale
+      roughness rises with the count alone.  The smoothed depth weighs the same physical width of
+      the floor at every dx.  (Both carry the top row's extra squeeze against the sphere, 0.4-0.8
+      dx more than the row below, measured; it vanishes with dx.)
+    * ``area_fixed_m2`` (2D: cross-section m^2, 3D: projected m^2): as ``area_m2`` with a fixed
+      depth threshold ``threshold_m`` in place of dx/4, which moves with the resolution.
+    """
     top = x0[:, -1] > z_surface - dx
     dep = np.clip(x0[top, -1] - x1[top, -1], 0.0, None)
     xy = x1[top, :-1]
     thr = 0.25 * dx
     out = dict(depth_m=float(dep.max()) if dep.size else 0.0)
     hit = dep > thr
+    fixed = dep > threshold_m
     if dim == 2:
         out["width_m"] = float(np.ptp(xy[hit, 0]) + dx) if hit.any() else 0.0
         out["area_m2"] = float(dep[hit].sum() * dx)            # cross-section area per unit depth
+        out["area_fixed_m2"] = float(dep[fixed].sum() * dx)
         out["volume_m3"] = out["area_m2"]
         order = np.argsort(xy[:, 0])
         out["profile_x_m"] = xy[order, 0]
         out["profile_depth_m"] = dep[order]
     else:
         out["area_m2"] = float(hit.sum() * dx * dx)
+        out["area_fixed_m2"] = float(fixed.sum() * dx * dx)
         out["width_m"] = float(np.ptp(xy[hit, 0]) + dx) if hit.any() else 0.0
         out["volume_m3"] = float(dep[hit].sum() * dx * dx)
         band = np.abs(x0[top, 1]) < 0.5 * dx + 1e-12
         order = np.argsort(xy[band, 0])
         out["profile_x_m"] = xy[band, 0][order]
         out["profile_depth_m"] = dep[band][order]
+    out["depth_smoothed_m"] = smoothed_depth(out["profile_x_m"], out["profile_depth_m"], smoothing_m)
     return out
+
+
+def smoothed_depth(x: np.ndarray, depth: np.ndarray, smoothing_m: float = CRATER_SMOOTHING_M,
+                   sample_m: float = 0.05e-6) -> float:
+    """Gaussian-weighted mean [m] of a crater profile (depth against x, both m) around its deepest
+    point, the profile linearly interpolated onto a grid of spacing ``sample_m`` within 4 widths."""
+    if len(x) == 0:
+        return 0.0
+    xd = float(x[int(np.argmax(depth))])
+    xs = np.arange(xd - 4.0 * smoothing_m, xd + 4.0 * smoothing_m + 0.5 * sample_m, sample_m)
+    w = np.exp(-(((xs - xd) / smoothing_m) ** 2))
+    return float(np.sum(w * np.interp(xs, x, depth)) / np.sum(w))
 
 
 def contact_interval(t, pz, frac=0.02):
@@ -256,7 +291,8 @@ def run(cfg: ImpactConfig, outdir, progress=None) -> dict:
         angle_from_normal_deg=math.degrees(math.atan2(cfg.vx_m_per_s, cfg.vz_m_per_s)),
         sphere_mass_kg=m_ball, sphere_mass_exact_kg=sphere_mass(cfg), kinetic_energy_0_J=ke0,
         crater_depth_m=cr["depth_m"], crater_width_m=cr["width_m"], crater_area_m2=cr["area_m2"],
-        crater_volume_m3=cr["volume_m3"],
+        crater_volume_m3=cr["volume_m3"], crater_depth_smoothed_m=cr["depth_smoothed_m"],
+        crater_area_fixed_m2=cr["area_fixed_m2"],
         peak_penetration_m=float(best["pen"]), t_peak_penetration_s=float(best["t"]),
         peak_surface_depression_m=float(H["surface_depression_m"].max()),
         contact_start_s=contact_t0, contact_end_s=contact_t1,

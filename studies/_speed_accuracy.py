@@ -9,7 +9,8 @@ with an absorbing layer.
 from __future__ import annotations
 
 import math
-from typing import Callable, Mapping
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
 
 Quantity = Callable[[dict], float]
 
@@ -80,5 +81,141 @@ def chart(page, rows: list[dict], slug: str, caption: str, x: str = "wall_s") ->
     ax.set_xlabel(XLABELS[x])
     ax.set_ylabel("change against the reference (%)")
     ax.legend(fontsize=7)
+    page.figure(fig, slug, caption)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- grid convergence
+@dataclass(frozen=True)
+class ConvergenceQuantity:
+    """A scalar result of a run for a grid-convergence table: its metric key, a label, the
+    factor from its SI unit to the displayed unit, and the displayed unit."""
+
+    key: str
+    label: str
+    scale: float = 1.0
+    unit: str = "-"
+
+
+def convergence_records(series: Mapping[str, Sequence], quantities: Sequence[ConvergenceQuantity],
+                        production_dx_m: float, goal: float, dx_key: str = "dx_m") -> list[dict]:
+    """Grid convergence of each quantity over each series of runs (the same case at several dx).
+
+    ``series`` maps a case label to its outcomes (any order; each a successful run with
+    ``metrics[dx_key]`` in m).  Values, Richardson values and uncertainties stay in the metric's
+    own (SI) unit; ``display_scale`` / ``display_unit`` are for the table.  Per case and quantity: the values finest first, Roache's three-grid
+    result of the three finest runs (:func:`tbc_analysis.post.grid_convergence`), that of the next
+    coarser triple where there are four or more runs (does the order hold?), the least-squares fit
+    over all runs (four or more), the reference value the errors are taken against (the
+    Richardson value where the three finest converge monotonically, else the finest run, said in
+    ``reference``), per run the relative error |f_i - f_ref| / |f_ref| and the wall time (s), and
+    the cheapest dx whose estimated error F_s |f_i - f_ref| / |f_i| is within ``goal`` (a fraction;
+    None where no Richardson value exists).  JSON-ready: no NaN (None where a number does not exist).
+    """
+    from tbc_analysis.post import grid_convergence, least_squares_convergence
+
+    out = []
+    for case, runs in series.items():
+        runs = sorted(runs, key=lambda o: o.metrics[dx_key])
+        dx = [float(o.metrics[dx_key]) for o in runs]
+        wall = [float(o.metrics.get("engine_wall_s", o.wall_time_s or 0.0)) for o in runs]
+        for q in quantities:
+            rec = dict(case=case, quantity=q.key, label=q.label, display_unit=q.unit, display_scale=q.scale,
+                       dx_m=dx, wall_s=wall, run_names=[o.spec.name for o in runs],
+                       production_dx_m=production_dx_m, goal=goal,
+                       three_grid=None, three_grid_coarser=None, least_squares=None)
+            missing = [o.spec.name for o in runs if o.metrics.get(q.key) is None]
+            if missing:   # runs from before the quantity existed: reported, not guessed
+                out.append(dict(rec, values=[None] * len(runs), missing_in=missing, reference=None, f_reference=None,
+                                relative_error=[None] * len(runs), cheapest_dx_within_goal_m=None))
+                continue
+            f = [float(o.metrics[q.key]) for o in runs]
+            rec["values"] = f
+            if len(f) >= 3:
+                g = grid_convergence(dx[:3], f[:3])
+                rec["three_grid"] = g.as_dict()
+                if len(f) >= 4:
+                    rec["three_grid_coarser"] = grid_convergence(dx[1:4], f[1:4]).as_dict()
+                    rec["least_squares"] = least_squares_convergence(dx, f).as_dict()
+            g3 = rec["three_grid"]
+            richardson = g3 is not None and g3["kind"] == "monotonic"
+            ref = g3["f_extrapolated"] if richardson else f[0]
+            rec["reference"] = "Richardson value of the three finest runs" if richardson else \
+                f"finest run (dx {dx[0] * 1e6:g} µm): the three finest runs give no Richardson value" \
+                + (f" ({g3['kind']})" if g3 else " (fewer than three runs)")
+            rec["f_reference"] = ref
+            rec["relative_error"] = [abs(v - ref) / abs(ref) if ref else None for v in f]
+            rec["cheapest_dx_within_goal_m"] = None
+            if richardson:
+                fs = g3["safety_factor"]
+                est = [fs * abs(v - ref) / abs(v) if v else None for v in f]
+                ok = [d for d, e in zip(dx, est) if e is not None and e <= goal]
+                rec["estimated_error"] = est
+                rec["cheapest_dx_within_goal_m"] = max(ok) if ok else None
+            out.append(rec)
+    return out
+
+
+def _num(x, scale=1.0):
+    return "—" if x is None else x * scale
+
+
+def convergence_table(page, records: list[dict], caption: str, csv_name: str) -> None:
+    """One row per case and quantity: the value at each dx (displayed unit), the observed order p,
+    the Richardson value and the GCI of the finest run (three finest runs), the asymptotic ratio,
+    the order of the next coarser triple, the least-squares order / limit / uncertainty, the kind."""
+    dxs = sorted({d for r in records for d in r["dx_m"]})
+    rows = []
+    for r in records:
+        s = r["display_scale"]
+        by_dx = dict(zip(r["dx_m"], r["values"]))
+        g, gc, ls = r["three_grid"] or {}, r["three_grid_coarser"] or {}, r["least_squares"] or {}
+        rows.append([r["case"], f"{r['label']} ({r['display_unit']})"] + [_num(by_dx.get(d), s) for d in dxs]
+                    + [_num(g.get("p")), _num(g.get("f_extrapolated"), s), _num(g.get("gci_fine"), 100.0),
+                       _num(g.get("asymptotic_ratio")), _num(gc.get("p")), _num(ls.get("p")),
+                       _num(ls.get("f_extrapolated"), s), _num(ls.get("uncertainty"), s),
+                       _num(r["cheapest_dx_within_goal_m"], 1e6),
+                       f"missing in {', '.join(r['missing_in'])} (rerun them)" if r.get("missing_in")
+                       else g.get("kind", "fewer than 3 runs")])
+    header = (["case", "quantity"] + [f"dx {d * 1e6:g} µm" for d in dxs]
+              + ["p (3 finest)", "Richardson value", "GCI finest (%)", "GCI_23/(r^p GCI_12)", "p (next 3)",
+                 "p (least squares)", "limit (least squares)", "U finest (least squares)",
+                 "cheapest dx within goal (µm)", "kind (3 finest)"])
+    page.table(caption, header, rows, csv_name=csv_name)
+
+
+def convergence_chart(page, records: list[dict], slug: str, caption: str) -> None:
+    """Relative error against the reference (Richardson value, else the finest run) against the
+    run's wall time, one point per resolution, one panel per quantity and one line per case;
+    the production resolution is the large open marker."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(dict.fromkeys(r["label"] for r in records))
+    ncol = min(len(labels), 2)
+    nrow = -(-len(labels) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.0 * ncol, 4.2 * nrow), squeeze=False)
+    for ax in axes.flat[len(labels):]:
+        ax.set_visible(False)
+    for ax, lab in zip(axes.flat, labels):
+        for r in (r for r in records if r["label"] == lab):
+            richardson = bool(r["reference"]) and r["reference"].startswith("Richardson")
+            pts = [(w, 100 * e, d) for k, (w, e, d) in enumerate(zip(r["wall_s"], r["relative_error"], r["dx_m"]))
+                   if e is not None and (richardson or k > 0)]   # against the finest run: not the finest itself
+            if not pts:
+                continue
+            ref = "" if richardson else " (vs finest)"
+            line, = ax.plot([p[0] for p in pts], [max(p[1], 1e-3) for p in pts], "o-", label=f"{r['case']}{ref}")
+            for w, e, d in pts:
+                ax.annotate(f"{d * 1e6:g}", (w, max(e, 1e-3)), xytext=(3, 3), textcoords="offset points", fontsize=7)
+                if math.isclose(d, r["production_dx_m"]):
+                    ax.plot([w], [max(e, 1e-3)], "o", ms=13, mfc="none", color=line.get_color())
+        ax.axhline(100 * records[0]["goal"], color="k", lw=0.8, ls="--", label=f"goal {100 * records[0]['goal']:g} %")
+        ax.set_xscale("log"); ax.set_yscale("log")
+        ax.set_xlabel("wall time of the run (s, 1 thread)"); ax.set_ylabel("error against the reference (%)")
+        ax.set_title(lab, fontsize=9); ax.legend(fontsize=7)
+    fig.tight_layout()
     page.figure(fig, slug, caption)
     plt.close(fig)

@@ -33,7 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.impact import ImpactConfig
-from studies._speed_accuracy import layer_cost, resolution_cost
+from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_records, convergence_table,
+                                     layer_cost, resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -47,7 +48,12 @@ class ImpactStudyConfig(Config):
     vz_series_m_per_s: float = param(259.8, unit="m/s", doc="V_z of the tangential-speed series", gt=0.0)
     vx_series_m_per_s: tuple[float, ...] = param((0.0, 150.0, 259.8), unit="m/s", doc="V_x of the series", ge=0.0)
     resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6, 1.25e-6), unit="m",
-                                               doc="dx of the resolution series (200 m/s, normal)", gt=0.0)
+                                               doc="dx of the resolution (grid-convergence) series, refined by "
+                                                   "a constant ratio", gt=0.0)
+    resolution_vz_m_per_s: tuple[float, ...] = param((200.0,), unit="m/s",
+                                                     doc="V_z of the resolution series (normal incidence; "
+                                                         "make ch3-convergence: every V_z of the design)", gt=0.0)
+    gci_goal: float = param(0.05, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
     ref3d: bool = param(True, doc="run the 2D-against-3D pair")
     ref3d_width_m: float = param(200e-6, unit="m", doc="block width of the 2D/3D pair", gt=0.0)
     ref3d_depth_m: float = param(75e-6, unit="m", doc="block depth of the 2D/3D pair", gt=0.0)
@@ -82,12 +88,13 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
             continue
         runs.append(RunSpec(f"vz{cfg.vz_series_m_per_s:g}-vx{vx:g}",
                             replace(cfg.scene, vx_m_per_s=vx, vz_m_per_s=cfg.vz_series_m_per_s)))
-    for dx in cfg.resolution_dx_m:
-        if math.isclose(dx, cfg.scene.dx_m) and 200.0 in cfg.speeds_m_per_s and 0.0 in cfg.angles_deg:
-            continue   # the matrix run is the point at the main resolution
-        runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=200.0,
-                                                              frames=0),
-                            cost=resolution_cost(cfg.scene.dx_m, dx)))
+    normal_vz = [r.config.vz_m_per_s for r in runs if r.config.vx_m_per_s == 0.0]
+    for vz in cfg.resolution_vz_m_per_s:
+        for dx in cfg.resolution_dx_m:
+            if math.isclose(dx, cfg.scene.dx_m) and any(math.isclose(vz, v) for v in normal_vz):
+                continue   # the matrix run is the point at the main resolution
+            runs.append(RunSpec(_res_name(vz, dx), replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=vz, frames=0),
+                                cost=resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.ref3d:
         for d in (2, 3):
             runs.append(RunSpec(f"ref{d}d-v{cfg.ref3d_speed_m_per_s:g}",
@@ -108,6 +115,10 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
                                     absorbing_layer_m=L),
                             cost=layer_cost(cfg.scene.width_m, cfg.scene.depth_m, L)))
     return runs
+
+
+def _res_name(vz: float, dx: float) -> str:
+    return f"res-v{vz:g}-dx{dx * 1e6:g}um"
 
 
 def _layer_name(cfg: ImpactStudyConfig, L: float) -> str:
@@ -259,29 +270,7 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
         page.figure(fig, "crater_profiles", "Crater profiles (original surface particles, end of the window).")
         plt.close(fig)
     if res:
-        pts = sorted([(o.metrics["dx_m"], o.metrics["crater_depth_m"], o.metrics["engine_wall_s"],
-                       o.metrics["n_particles"]) for o in res]
-                     + [(o.metrics["dx_m"], o.metrics["crater_depth_m"], o.metrics["engine_wall_s"],
-                         o.metrics["n_particles"]) for o in main if o.spec.name == "v200-a0"])
-        metrics["resolution"] = [dict(dx_m=p[0], crater_depth_m=p[1], wall_s=p[2], n=p[3]) for p in pts]
-        fig, ax = plt.subplots(figsize=(6.5, 4))
-        ax.plot([p[2] for p in pts], [p[1] * 1e6 for p in pts], "o-")
-        for p in pts:
-            ax.annotate(f"dx {p[0] * 1e6:g} µm, N {p[3]}", (p[2], p[1] * 1e6), fontsize=7)
-        ax.set_xscale("log"); ax.set_xlabel("wall time of one run (s, 1 thread)"); ax.set_ylabel("crater depth (µm)")
-        page.heading("Speed against accuracy")
-        page.figure(fig, "speed_accuracy", "Crater depth at 200 m/s, normal incidence, against wall time, one "
-                    "point per resolution.")
-        plt.close(fig)
-        page.table("Resolution series", ["dx (µm)", "particles", "crater depth (µm)", "wall (s)"],
-                   [[p[0] * 1e6, p[3], p[1] * 1e6, p[2]] for p in pts], csv_name="resolution.csv")
-        if len(pts) > 1:
-            a_, b_ = pts[0], pts[1]
-            page.text(f"Between the two finest resolutions (dx {a_[0] * 1e6:g} and {b_[0] * 1e6:g} µm) the crater "
-                      f"depth changes by {100 * abs(a_[1] - b_[1]) / max(abs(a_[1]), 1e-30):.0f} % for a factor "
-                      f"{a_[2] / max(b_[2], 1e-9):.1f} in wall time. Chosen: quick dx = 5 µm (2D, ~5 s a run: the "
-                      "pipeline and trends; dx = 10 µm, two particles per 20 µm, does not form a crater), full dx = "
-                      "2.5 µm (12 particles across the 30 µm radius, 10 in the 25 µm JH-2 layer).")
+        metrics["grid_convergence"] = _convergence_report(cfg, main, res, page)
     if len(ref) == 2:
         m2, m3 = ref[2].metrics, ref[3].metrics
         metrics["reduction_2d_vs_3d"] = dict(crater_depth_2d_m=m2["crater_depth_m"], crater_depth_3d_m=m3["crater_depth_m"],
@@ -314,6 +303,62 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
         metrics["boundary_check"] = _boundary_report(cfg, main, layer, page)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
+
+
+CONVERGENCE_QUANTITIES = (
+    ConvergenceQuantity("crater_depth_m", "crater depth", 1e6, "µm"),
+    ConvergenceQuantity("crater_depth_smoothed_m", "crater depth, smoothed over 5 µm", 1e6, "µm"),
+    ConvergenceQuantity("crater_area_m2", "crater area (2D: cross-section)", 1e12, "µm²"),
+    ConvergenceQuantity("crater_area_fixed_m2", "crater area, fixed 0.1 µm threshold", 1e12, "µm²"),
+)
+
+
+def _resolution_series(cfg: ImpactStudyConfig, main, res) -> dict:
+    """Per V_z of the resolution series: its runs at every dx, the matrix run at the main dx included."""
+    series = {}
+    for vz in cfg.resolution_vz_m_per_s:
+        runs = [o for o in res if math.isclose(o.spec.config.vz_m_per_s, vz)]
+        runs += [o for o in main if o.spec.config.vx_m_per_s == 0.0 and math.isclose(o.spec.config.vz_m_per_s, vz)
+                 and math.isclose(o.spec.config.dx_m, cfg.scene.dx_m)][:1]
+        if runs:
+            series[f"V_z {vz:g} m/s"] = runs
+    return series
+
+
+def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
+    """Grid-convergence table (observed order, Richardson value, GCI of the finest run) per V_z and
+    the speed-against-accuracy chart from the same runs."""
+    series = _resolution_series(cfg, main, res)
+    recs = convergence_records(series, CONVERGENCE_QUANTITIES, cfg.scene.dx_m, cfg.gci_goal)
+    dxs = sorted({o.metrics["dx_m"] for runs in series.values() for o in runs})
+    page.heading("Grid convergence and speed against accuracy")
+    page.text(f"The same normal impact at every dx ({', '.join(f'{d * 1e6:g}' for d in dxs)} µm), the same block, "
+              f"the same measurement window ({cfg.scene.t_contact_window_s * 1e9:g} ns after the nominal contact, "
+              "the sphere starting one dx above the surface). Observed order p = ln((f3 - f2)/(f2 - f1))/ln r, "
+              "Richardson value and Roache's GCI of the finest run (safety factor 1.25) from the three finest "
+              "runs; with four or more runs also the next coarser triple's order and a least-squares fit over all "
+              "(Eça & Hoekstra 2014). A sequence that oscillates or diverges has no order or Richardson value and "
+              f"says so in the last column. Goal: GCI of the finest run below {100 * cfg.gci_goal:g} %.")
+    convergence_table(page, recs, "Grid convergence per V_z (values in the quantity's unit)", "grid_convergence.csv")
+    convergence_chart(page, recs, "speed_accuracy",
+                      "Error against the Richardson value of the three finest runs (else against the finest run, "
+                      "marked) against the run's wall time, one point per dx (µm, labels); large ring: the "
+                      f"production dx {cfg.scene.dx_m * 1e6:g} µm.")
+    page.table("Runs of the resolution series", ["run", "dx (µm)", "V_z (m/s)", "particles", "steps", "wall (s)"],
+               [[o.spec.name, o.metrics["dx_m"] * 1e6, o.metrics["vz_m_per_s"], o.metrics["n_particles"],
+                 o.metrics["steps"], o.metrics["engine_wall_s"]]
+                for runs in series.values() for o in sorted(runs, key=lambda o: o.metrics["dx_m"])],
+               csv_name="resolution.csv")
+    out = dict(records=recs)
+    depth = [r for r in recs if r["quantity"] == "crater_depth_m"]
+    ok = [r for r in depth if r["three_grid"] and r["three_grid"]["kind"] == "monotonic"]
+    if len(ok) >= 2 and len(ok) == len(depth):
+        vz = [series[r["case"]][0].metrics["vz_m_per_s"] for r in ok]
+        a, b, r2 = fit_line(vz, [r["f_reference"] for r in ok])
+        out["depth_vs_vz_extrapolated"] = dict(intercept_m=a, slope_s=b, r2=r2, n=len(ok))
+        page.text(f"Richardson-extrapolated crater depth against V_z (normal incidence, {len(ok)} speeds): "
+                  f"{a * 1e6:.2f} µm + {b * 1e9:.3f} nm/(m/s) V_z, R² = {r2:.3f}.")
+    return out
 
 
 _BOUNDARY_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"), ("crater_width_m", "crater width", 1e6, "µm"),

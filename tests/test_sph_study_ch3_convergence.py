@@ -1,0 +1,85 @@
+"""ch3's grid-convergence set in a reduced quick mode (normal impact at 200 m/s, dx 10 / 5 /
+2.5 µm): the page's table and metrics against the closed-form three-grid formulas applied to
+the runs' own values, and the crater's smoothed depth against the analytic Gaussian mean of a
+parabolic profile."""
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sph_scenes.impact import smoothed_depth
+from studies.ch3_impact import STUDY
+from tbcrun import run_study
+
+
+def test_smoothed_depth_of_a_parabola():
+    """depth = d0 (1 - x^2 / a^2) on irregular x: the Gaussian mean with weight exp(-(x/l)^2) is
+    d0 (1 - l^2 / (2 a^2)) (<x^2> = l^2 / 2; the tails beyond 4 l weigh e^-16)."""
+    rng = np.random.default_rng(3)
+    d0, a, l = 6e-6, 60e-6, 5e-6
+    x = np.sort(rng.uniform(-80e-6, 80e-6, 300))
+    x = np.concatenate([x, [0.0]])
+    x.sort()
+    depth = np.clip(d0 * (1 - x**2 / a**2), 0.0, None)
+    got = smoothed_depth(x, depth, l, sample_m=0.01e-6)
+    # linear interpolation of the parabola between samples lowers it by at most d0 (dx_s)^2 / (4 a^2)
+    gap = float(np.max(np.diff(x)))
+    assert got == pytest.approx(d0 * (1 - l**2 / (2 * a**2)), abs=d0 * gap**2 / (4 * a**2) + 1e-12)
+
+
+@pytest.fixture(scope="module")
+def conv(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ch3conv")
+    cfg = STUDY.config(quick=True, data={"speeds_m_per_s": (100.0, 200.0), "angles_deg": (0.0,),
+                                         "vx_series_m_per_s": (0.0,), "vz_series_m_per_s": 200.0,
+                                         "resolution_dx_m": (10e-6, 5e-6, 2.5e-6),
+                                         "resolution_vz_m_per_s": (200.0,), "ref3d": False, "hertz": False,
+                                         "boundary_check_layers_m": ()})
+    out = run_study(STUDY, cfg, results_root=root / "res", reports_root=root / "rep",
+                    executor="processes", workers=1, stream=io.StringIO())
+    return root, {o.spec.name: o for o in out}
+
+
+def test_convergence_set_runs_the_same_case_at_each_dx(conv):
+    _, out = conv
+    # the matrix run v200-a0 is the point at the quick mode's dx 5 µm; no second run there
+    assert set(out) == {"v100-a0", "v200-a0", "res-v200-dx10um", "res-v200-dx2.5um"}
+    assert all(o.ok for o in out.values()), {k: o.error for k, o in out.items()}
+    series = [o.spec.config for k, o in out.items() if k != "v100-a0"]
+    assert len({c.t_contact_window_s for c in series}) == 1     # the same window after contact
+    assert {(c.vx_m_per_s, c.vz_m_per_s) for c in series} == {(0.0, 200.0)}
+    assert sorted(c.dx_m for c in series) == pytest.approx([2.5e-6, 5e-6, 10e-6], rel=1e-12)
+
+
+def test_convergence_metrics_match_the_closed_form(conv):
+    root, out = conv
+    m = json.loads((root / "rep" / "ch3" / "metrics.json").read_text())
+    recs = {r["quantity"]: r for r in m["grid_convergence"]["records"]}
+    assert set(recs) == {"crater_depth_m", "crater_depth_smoothed_m", "crater_area_m2", "crater_area_fixed_m2"}
+    names = ["res-v200-dx2.5um", "v200-a0", "res-v200-dx10um"]   # finest first
+    for key, r in recs.items():
+        f1, f2, f3 = (out[n].metrics[key] for n in names)
+        assert r["values"] == pytest.approx([f1, f2, f3], rel=1e-12)
+        assert r["dx_m"] == pytest.approx([2.5e-6, 5e-6, 10e-6], rel=1e-12)
+        g = r["three_grid"]
+        ratio = (f3 - f2) / (f2 - f1)
+        if ratio < 0:
+            assert g["kind"] == "oscillatory" and g["p"] is None
+            continue
+        p = math.log(ratio) / math.log(2.0)
+        assert g["p"] == pytest.approx(p, rel=1e-9)
+        if p > 0:
+            ext = f1 + (f1 - f2) / (2.0**p - 1.0)
+            assert g["kind"] == "monotonic"
+            assert g["f_extrapolated"] == pytest.approx(ext, rel=1e-9)
+            assert g["gci_fine"] == pytest.approx(1.25 * abs((f1 - f2) / f1) / (2.0**p - 1.0), rel=1e-9)
+            assert r["relative_error"][0] == pytest.approx(abs(f1 - ext) / abs(ext), rel=1e-9)
+    # the crater depth converges in this quick set (measured: 0.25 / 4.82 / 5.35 µm, p 3.1)
+    assert recs["crater_depth_m"]["three_grid"]["kind"] == "monotonic"
+    page = root / "rep" / "ch3"
+    for f in ("grid_convergence.csv", "speed_accuracy.png", "resolution.csv"):
+        assert (page / f).stat().st_size > 100
