@@ -14,7 +14,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -22,8 +22,9 @@ help:
 	@echo "  make ch3      – SPH particle impact (SPEC §4)"
 	@echo "  make ch3-convergence – ch3 plus its grid-convergence set (every V_z at dx 5/2.5/1.25/0.625 um; reuses ch3's runs)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
+	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
-	@echo "  make ch5-convergence – ch5 plus its dx 1.25 um accuracy reference (reuses ch5's runs)"
+	@echo "  make ch5-convergence – ch5 plus its grid-convergence set (three depths at dx 5/2.5/1.25 um; reuses ch5's runs)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
@@ -102,12 +103,20 @@ ch3-convergence: setup
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)
 
+# ch4 with series G's grid-convergence set: one grain at every series-G angle at dx 5, 2.5 and 1.25 um
+# (about 40 min a run at 1.25 um, 1 thread), so that the Zeng-Kim C is fitted at each dx; GCI table on the
+# ch4 page (reuses ch4's runs)
+ch4-convergence: setup
+	$(STUDY_RUN) ch4 --workers $(WORKERS) --set 'grain_resolution_angles_deg=[30.0, 45.0, 60.0, 90.0]'
+
 ch5: setup
 	$(STUDY_RUN) ch5 --workers $(WORKERS)
 
-# ch5 with the dx 1.25 um accuracy reference added to its resolution series (reuses ch5's runs)
+# ch5 with its grid-convergence set: the reference cut (5 m/s, sharp, 26.6 deg) at each depth of cut at
+# dx 5, 2.5 and 1.25 um (about 2 h a depth at 1.25 um, 1 thread); GCI table on the ch5 page (reuses ch5's runs)
 ch5-convergence: setup
-	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]'
+	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]' \
+	  --set 'resolution_depths_m=[20e-6, 30e-6, 40e-6]'
 
 calibrate: setup
 	cd $(ROOT) && $(PY) -m calibration run --workers $(WORKERS)

@@ -97,62 +97,76 @@ class ConvergenceQuantity:
     unit: str = "-"
 
 
-def convergence_records(series: Mapping[str, Sequence], quantities: Sequence[ConvergenceQuantity],
-                        production_dx_m: float, goal: float, dx_key: str = "dx_m") -> list[dict]:
-    """Grid convergence of each quantity over each series of runs (the same case at several dx).
-
-    ``series`` maps a case label to its outcomes (any order; each a successful run with
-    ``metrics[dx_key]`` in m).  Values, Richardson values and uncertainties stay in the metric's
-    own (SI) unit; ``display_scale`` / ``display_unit`` are for the table.  Per case and quantity: the values finest first, Roache's three-grid
-    result of the three finest runs (:func:`tbc_analysis.post.grid_convergence`), that of the next
-    coarser triple where there are four or more runs (does the order hold?), the least-squares fit
-    over all runs (four or more), the reference value the errors are taken against (the
-    Richardson value where the three finest converge monotonically, else the finest run, said in
-    ``reference``), per run the relative error |f_i - f_ref| / |f_ref| and the wall time (s), and
-    the cheapest dx whose estimated error F_s |f_i - f_ref| / |f_i| is within ``goal`` (a fraction;
-    None where no Richardson value exists).  JSON-ready: no NaN (None where a number does not exist).
+def convergence_record(case: str, q: ConvergenceQuantity, dx_m: Sequence[float], values: Sequence[float],
+                       wall_s: Sequence[float], run_names: Sequence[str], production_dx_m: float,
+                       goal: float) -> dict:
+    """Grid convergence of one quantity of one case from plain lists (any order of dx, in m; values
+    in the quantity's own SI unit; wall times in s).  Finest first: Roache's three-grid result of
+    the three finest (:func:`tbc_analysis.post.grid_convergence`), that of the next coarser triple
+    where there are four or more (does the order hold?), the least-squares fit over all (four or
+    more), the reference the errors are taken against (the Richardson value where the three finest
+    converge monotonically, else the finest value, said in ``reference``), per dx the relative
+    error |f_i - f_ref| / |f_ref|, and the cheapest dx whose estimated error F_s |f_i - f_ref| / |f_i|
+    is within ``goal`` (a fraction; None without a Richardson value).  ``display_scale`` /
+    ``display_unit`` are for the table.  JSON-ready: None where a number does not exist, never NaN.
     """
     from tbc_analysis.post import grid_convergence, least_squares_convergence
 
+    order = sorted(range(len(dx_m)), key=lambda i: dx_m[i])
+    dx = [float(dx_m[i]) for i in order]
+    f = [float(values[i]) for i in order]
+    rec = dict(case=case, quantity=q.key, label=q.label, display_unit=q.unit, display_scale=q.scale, dx_m=dx,
+               values=f, wall_s=[float(wall_s[i]) for i in order], run_names=[run_names[i] for i in order],
+               production_dx_m=production_dx_m, goal=goal, three_grid=None, three_grid_coarser=None,
+               least_squares=None)
+    if len(f) >= 3:
+        rec["three_grid"] = grid_convergence(dx[:3], f[:3]).as_dict()
+        if len(f) >= 4:
+            rec["three_grid_coarser"] = grid_convergence(dx[1:4], f[1:4]).as_dict()
+            rec["least_squares"] = least_squares_convergence(dx, f).as_dict()
+    g3 = rec["three_grid"]
+    richardson = g3 is not None and g3["kind"] == "monotonic"
+    ref = g3["f_extrapolated"] if richardson else f[0]
+    rec["reference"] = "Richardson value of the three finest runs" if richardson else \
+        f"finest run (dx {dx[0] * 1e6:g} µm): the three finest runs give no Richardson value" \
+        + (f" ({g3['kind']})" if g3 else " (fewer than three runs)")
+    rec["f_reference"] = ref
+    rec["relative_error"] = [abs(v - ref) / abs(ref) if ref else None for v in f]
+    rec["cheapest_dx_within_goal_m"] = None
+    if richardson:
+        fs = g3["safety_factor"]
+        est = [fs * abs(v - ref) / abs(v) if v else None for v in f]
+        ok = [d for d, e in zip(dx, est) if e is not None and e <= goal]
+        rec["estimated_error"] = est
+        rec["cheapest_dx_within_goal_m"] = max(ok) if ok else None
+    return rec
+
+
+def convergence_records(series: Mapping[str, Sequence], quantities: Sequence[ConvergenceQuantity],
+                        production_dx_m: float, goal: float, dx_key: str = "dx_m") -> list[dict]:
+    """:func:`convergence_record` of each quantity over each series of runs (the same case at
+    several dx): ``series`` maps a case label to its outcomes (any order; each a successful run
+    with ``metrics[dx_key]`` in m); the wall time of a run is its ``engine_wall_s``.  A quantity
+    that a run's metrics lack (a run from before it was added) gets ``missing_in`` and no numbers.
+    """
     out = []
     for case, runs in series.items():
-        runs = sorted(runs, key=lambda o: o.metrics[dx_key])
         dx = [float(o.metrics[dx_key]) for o in runs]
         wall = [float(o.metrics.get("engine_wall_s", o.wall_time_s or 0.0)) for o in runs]
+        names = [o.spec.name for o in runs]
         for q in quantities:
-            rec = dict(case=case, quantity=q.key, label=q.label, display_unit=q.unit, display_scale=q.scale,
-                       dx_m=dx, wall_s=wall, run_names=[o.spec.name for o in runs],
-                       production_dx_m=production_dx_m, goal=goal,
-                       three_grid=None, three_grid_coarser=None, least_squares=None)
             missing = [o.spec.name for o in runs if o.metrics.get(q.key) is None]
-            if missing:   # runs from before the quantity existed: reported, not guessed
-                out.append(dict(rec, values=[None] * len(runs), missing_in=missing, reference=None, f_reference=None,
-                                relative_error=[None] * len(runs), cheapest_dx_within_goal_m=None))
+            if missing:   # reported, not guessed
+                rec = convergence_record(case, q, dx, [0.0] * len(runs), wall, names, production_dx_m, goal)
+                n = len(runs)
+                rec.update(values=[None] * n, missing_in=missing, three_grid=None, three_grid_coarser=None,
+                           least_squares=None, reference=None, f_reference=None, relative_error=[None] * n,
+                           cheapest_dx_within_goal_m=None)
+                rec.pop("estimated_error", None)
+                out.append(rec)
                 continue
-            f = [float(o.metrics[q.key]) for o in runs]
-            rec["values"] = f
-            if len(f) >= 3:
-                g = grid_convergence(dx[:3], f[:3])
-                rec["three_grid"] = g.as_dict()
-                if len(f) >= 4:
-                    rec["three_grid_coarser"] = grid_convergence(dx[1:4], f[1:4]).as_dict()
-                    rec["least_squares"] = least_squares_convergence(dx, f).as_dict()
-            g3 = rec["three_grid"]
-            richardson = g3 is not None and g3["kind"] == "monotonic"
-            ref = g3["f_extrapolated"] if richardson else f[0]
-            rec["reference"] = "Richardson value of the three finest runs" if richardson else \
-                f"finest run (dx {dx[0] * 1e6:g} µm): the three finest runs give no Richardson value" \
-                + (f" ({g3['kind']})" if g3 else " (fewer than three runs)")
-            rec["f_reference"] = ref
-            rec["relative_error"] = [abs(v - ref) / abs(ref) if ref else None for v in f]
-            rec["cheapest_dx_within_goal_m"] = None
-            if richardson:
-                fs = g3["safety_factor"]
-                est = [fs * abs(v - ref) / abs(v) if v else None for v in f]
-                ok = [d for d, e in zip(dx, est) if e is not None and e <= goal]
-                rec["estimated_error"] = est
-                rec["cheapest_dx_within_goal_m"] = max(ok) if ok else None
-            out.append(rec)
+            out.append(convergence_record(case, q, dx, [o.metrics[q.key] for o in runs], wall, names,
+                                          production_dx_m, goal))
     return out
 
 

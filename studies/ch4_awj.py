@@ -126,7 +126,8 @@ import numpy as np
 
 from sph_scenes.awj import AWJConfig
 from sph_scenes.awj_grain import GrainImpactConfig
-from studies._speed_accuracy import layer_cost, resolution_cost
+from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_record, convergence_records,
+                                     convergence_table, layer_cost, resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -156,7 +157,10 @@ class AWJStudyConfig(Config):
     grain_resolution_dx_m: tuple[float, ...] = param((5e-6, 1.25e-6), unit="m",
                                                      doc="dx of the grain resolution series", gt=0.0)
     grain_resolution_angles_deg: tuple[float, ...] = param((30.0, 90.0), unit="deg", gt=0.0, le=90.0,
-                                                           doc="angles of the grain resolution series")
+                                                           doc="angles of the grain resolution series (make "
+                                                               "ch4-convergence: every series-G angle, so that the "
+                                                               "Zeng-Kim C is fitted at each dx)")
+    gci_goal: float = param(0.10, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
     # the 2D/3D pair on series G's 300 x 150 µm section with fixed faces (a layer 200 µm thick would
     # make the 3D target 1.4 million particles at dx 5 µm): the 3D sphere on a 300 × 300 × 150 µm target
     # (108,000 particles) costs about 15 min on 1 thread
@@ -681,6 +685,38 @@ def grains_in_jet(outcomes) -> list[dict]:
     return rows
 
 
+GRAIN_CONVERGENCE_QUANTITIES = (ConvergenceQuantity("ER_eroded", "ER eroded", 1.0, "kg/kg"),
+                                ConvergenceQuantity("ER_damaged", "ER damaged", 1.0, "kg/kg"))
+
+
+def _grain_convergence(cfg: AWJStudyConfig, grains, res: dict, page, metrics) -> None:
+    """Series G's grain-convergence table and chart (shared helpers of studies/_speed_accuracy.py):
+    ER per angle of the grain resolution series, and the Zeng–Kim C fitted at each dx where every
+    series-G angle has a run there (make ch4-convergence)."""
+    from tbc_analysis.analytic.erosion import fit_zeng_kim_efficiency
+
+    g, mdot = cfg.grain, cfg.abrasive_flow_kg_per_s
+    recs = convergence_records({f"{a:g}°": v for a, v in sorted(res.items())}, GRAIN_CONVERGENCE_QUANTITIES,
+                               g.dx_m, cfg.gci_goal)
+    by = {(o.metrics["angle_deg"], o.metrics["dx_m"]): o for o in grains}
+    ang = list(cfg.grain_angles_deg)
+    full = sorted(d for d in {k[1] for k in by} if all((a, d) in by for a in ang))
+    if len(full) >= 2 and ang:
+        zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
+        C = [fit_zeng_kim_efficiency(np.array([by[(a, d)].metrics["ER_eroded"] for a in ang]) * mdot, zk)
+             for d in full]
+        wall = [sum(by[(a, d)].metrics["engine_wall_s"] for a in ang) for d in full]
+        recs.append(convergence_record("all series-G angles", ConvergenceQuantity("zeng_kim_C", "Zeng–Kim C", 1.0, "-"),
+                                       full, C, wall, [f"dx {d * 1e6:g} µm" for d in full], g.dx_m, cfg.gci_goal))
+    convergence_table(page, recs, "Series G grid convergence (three finest dx; Zeng–Kim C where every series-G "
+                      "angle has a run at each dx: make ch4-convergence)", "grain_convergence.csv")
+    convergence_chart(page, recs, "grain_speed_accuracy",
+                      "Series G: error against the Richardson value (else the finest run, marked) against wall time "
+                      "(for C: the sum over the angles), one point per dx (µm); large ring: the series dx "
+                      f"{g.dx_m * 1e6:g} µm.")
+    metrics["grain_convergence"] = dict(records=recs)
+
+
 def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> None:
     """Series G: one grain on the dry coating per angle, its erosion ratio scaled by the abrasive
     flow, beside Zeng–Kim with C fitted to it; the water's share from the water-only jet runs."""
@@ -756,6 +792,7 @@ def _grain_report(cfg: AWJStudyConfig, grains, jet_by, page, metrics, plt) -> No
                    ["angle (°)", "dx (µm)", "ER eroded", "ER damaged", "change"],
                    [[a, ", ".join(f"{d * 1e6:g}" for d in c["dx_m"]), ", ".join(f"{e:.3g}" for e in c["ER_eroded"]),
                      ", ".join(f"{e:.3g}" for e in c["ER_damaged"]), c["last_change"]] for a, c in conv.items()])
+        _grain_convergence(cfg, grains, res, page, metrics)
     # rate against angle: abrasive share from the grain at the series dx, water share from the jet
     ang = [a for a in cfg.grain_angles_deg if _g(a) in gb]
     if not ang:

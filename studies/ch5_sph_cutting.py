@@ -58,7 +58,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sph_scenes.cutting_heat import CuttingConfig
-from studies._speed_accuracy import resolution_cost
+from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_records, convergence_table,
+                                     resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 
@@ -73,7 +74,11 @@ class CuttingStudyConfig(Config):
     # dx 1.25 µm (about 2 h, 1 thread) is left to `make ch5-convergence`, which adds it to this
     # series and reuses every finished run: with it the full matrix took about 3.5 h on 2 workers
     resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6), unit="m",
-                                               doc="dx of the resolution series (20 µm, 5 m/s, sharp, 26.6°)", gt=0.0)
+                                               doc="dx of the resolution series (5 m/s, sharp, 26.6°)", gt=0.0)
+    resolution_depths_m: tuple[float, ...] = param((20e-6,), unit="m",
+                                                   doc="depths of cut of the resolution series (make ch5-convergence: "
+                                                       "all three)", gt=0.0)
+    gci_goal: float = param(0.05, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
     mass_scale_check_s: float = param(10.0, doc="rerun the reference case with this mass scale (0: no run)", ge=0.0)
     column_bodies_check: bool = param(True, doc="rerun the reference case with the other column_bodies")
     ref3d: bool = param(True, doc="run the plane-strain / 3D pair of the reference case on ref3d_scene")
@@ -89,6 +94,11 @@ def _name(d, v, r, a):
     return f"h{d * 1e6:g}-v{v:g}-r{r * 1e6:g}-rake{a:g}"
 
 
+def _res_name(d, dx):
+    """Resolution run at depth d and spacing dx; the 20 µm ones keep their first names (finished runs reused)."""
+    return f"res-dx{dx * 1e6:g}um" if math.isclose(d, 20e-6) else f"res-h{d * 1e6:g}-dx{dx * 1e6:g}um"
+
+
 def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
     runs = []
     for d in cfg.depths_m:
@@ -98,11 +108,13 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
                     runs.append(RunSpec(_name(d, v, r, a), replace(cfg.scene, depth_of_cut_m=d, speed_m_per_s=v,
                                                                    edge_radius_m=r, rake_deg=a)))
     ref = replace(cfg.scene, depth_of_cut_m=20e-6, speed_m_per_s=5.0, edge_radius_m=0.0, rake_deg=26.6)
-    for dx in cfg.resolution_dx_m:
-        if math.isclose(dx, cfg.scene.dx_m):
-            continue
-        runs.append(RunSpec(f"res-dx{dx * 1e6:g}um", replace(ref, dx_m=dx, frames=0),
-                            cost=resolution_cost(cfg.scene.dx_m, dx)))
+    matrix = {r.name for r in runs}
+    for d in cfg.resolution_depths_m:
+        for dx in cfg.resolution_dx_m:
+            if math.isclose(dx, cfg.scene.dx_m) and _name(d, 5.0, 0.0, 26.6) in matrix:
+                continue   # the matrix run is the point at the main resolution
+            runs.append(RunSpec(_res_name(d, dx), replace(ref, depth_of_cut_m=d, dx_m=dx, frames=0),
+                                cost=resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.mass_scale_check_s > 0 and not math.isclose(cfg.mass_scale_check_s, ref.mass_scale):
         runs.append(RunSpec(f"ms{cfg.mass_scale_check_s:g}", replace(ref, mass_scale=cfg.mass_scale_check_s, frames=0)))
     if cfg.column_bodies_check:
@@ -115,6 +127,21 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
         runs.append(RunSpec("ref3d-slab", replace(pair, dim=3), cost=across))   # the longest run: start it first
         runs.append(RunSpec("ref3d-plane-strain", replace(pair, dim=2)))
     return runs
+
+
+CONVERGENCE_QUANTITIES = (ConvergenceQuantity("fx_stable_N_per_m", "stable F_x", 1.0, "N/m"),
+                          ConvergenceQuantity("fx_max_N_per_m", "peak F_x", 1.0, "N/m"))
+
+
+def _resolution_series(cfg: CuttingStudyConfig, main, extra) -> dict:
+    """Per depth of the resolution series: its runs at every dx, the matrix run at the main dx included."""
+    series = {}
+    for d in cfg.resolution_depths_m:
+        names = {_res_name(d, dx) for dx in cfg.resolution_dx_m}
+        runs = [o for o in extra if o.spec.name in names] + [o for o in main if o.spec.name == _name(d, 5.0, 0.0, 26.6)]
+        if runs:
+            series[f"depth {d * 1e6:g} µm"] = runs
+    return series
 
 
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
@@ -303,31 +330,24 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
             metrics["plane_strain_vs_3d"] = dict(dx_m=m2["dx_m"], mass_scale=m2["mass_scale"],
                                                  relative_change=rel, wall_s_2d=m2["engine_wall_s"],
                                                  wall_s_3d=m3["engine_wall_s"])
-        res = sorted([o for o in extra + refm if o.spec.name.startswith("res-") or o in refm],
-                     key=lambda o: -o.metrics["dx_m"])
-        if len(res) > 1:
-            fig, ax = plt.subplots(figsize=(6.5, 4))
-            ax.plot([o.metrics["engine_wall_s"] for o in res], [o.metrics["fx_stable_N_per_m"] for o in res], "o-",
-                    label="stable F_x")
-            ax.plot([o.metrics["engine_wall_s"] for o in res], [o.metrics["fx_max_N_per_m"] for o in res], "s--",
-                    label="peak F_x")
-            for o in res:
-                ax.annotate(f"dx {o.metrics['dx_m'] * 1e6:g} µm", (o.metrics["engine_wall_s"], o.metrics["fx_stable_N_per_m"]),
-                            fontsize=7)
-            ax.set_xscale("log"); ax.set_xlabel("wall time (s, 1 thread)"); ax.set_ylabel("F_x (N/m)"); ax.legend()
-            page.heading("Speed against accuracy")
-            page.figure(fig, "speed_accuracy", "Stable and peak F_x of the reference case against wall time, one "
-                        "point per resolution.")
-            plt.close(fig)
-            finest = min(o.metrics["dx_m"] for o in res)
+        series = _resolution_series(cfg, main, extra)
+        if any(len(v) > 1 for v in series.values()):
+            recs = convergence_records(series, CONVERGENCE_QUANTITIES, cfg.scene.dx_m, cfg.gci_goal)
+            page.heading("Grid convergence and speed against accuracy")
+            page.text("The same cut (5 m/s, sharp edge, rake 26.6°) at every dx of the series, the same stable-stage "
+                      "window; observed order, Richardson value and Roache's GCI of the finest run from the three "
+                      f"finest runs (studies/_speed_accuracy.py). Goal: GCI below {100 * cfg.gci_goal:g} %.")
+            convergence_table(page, recs, "Grid convergence per depth of cut", "grid_convergence.csv")
+            convergence_chart(page, recs, "speed_accuracy",
+                              "Error against the Richardson value (else the finest run, marked) against wall time, "
+                              f"one point per dx (µm); large ring: the production dx {cfg.scene.dx_m * 1e6:g} µm.")
+            finest = min(o.metrics["dx_m"] for v in series.values() for o in v)
             page.text("Chosen: quick dx = 5 µm (two particles per column diameter, 4–8 across the depth of cut: "
                       "pipeline and trends, ~10 s a run), full dx = 2.5 µm (four per column, 8–16 across the cut); "
                       + (f"dx = {finest * 1e6:g} µm is the accuracy reference." if finest < 2.5e-6 * 0.99 else
-                         "the accuracy reference dx = 1.25 µm (about 2 h) is run by `make ch5-convergence`, "
+                         "the accuracy reference dx = 1.25 µm (about 2 h a depth) is run by `make ch5-convergence`, "
                          "which reuses every run of this matrix."))
-            metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], fx_stable_N_per_m=o.metrics["fx_stable_N_per_m"],
-                                          fx_max_N_per_m=o.metrics["fx_max_N_per_m"], wall_s=o.metrics["engine_wall_s"])
-                                     for o in res]
+            metrics["grid_convergence"] = dict(records=recs)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 
