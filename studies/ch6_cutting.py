@@ -10,9 +10,16 @@ speed, the failure mode (rule in :func:`yade_scripts.cutting.failure_mode`) and
 ParaView files.  Beside them: the Liu analytic cutting force and the Griffith
 critical depth d_c.
 
-The quick fidelity is a 3 x 1-column, 60 µm thick slab with density scaling
-x100 (time step x10) and depths scaled to its thickness: it exercises the
-whole pipeline in minutes, it is not the SPEC result.
+The quick fidelity is a 3 x 1-column, 60 µm thick slab of the calibrated material
+(``params="tbc"``, so its tensile/shear split and failure modes are the coating's)
+with density scaling x100 (time step x10) and depths scaled to its thickness: a
+pipeline check that runs in minutes, not the SPEC result.
+
+Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
+``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
+the loop's state are saved in the run folder, and a study started again after a kill
+resumes each interrupted run from its newest checkpoint (refusing one of another
+configuration).
 """
 from __future__ import annotations
 
@@ -20,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tbcrun import Config, RunSpec, Study, param
+from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
@@ -41,10 +48,24 @@ class CuttingStudyConfig(Config):
     hardness_Pa: float = param(3.3e9, unit="Pa", doc="hardness H for d_c", gt=0.0)
     toughness_Pa_sqrt_m: float = param(2.05e6, unit="Pa m^0.5", doc="K_c for d_c", gt=0.0)
     young_Pa: float = param(40e9, unit="Pa", doc="coating Young's modulus for d_c", gt=0.0)
+    scatter_packings: tuple[int, ...] = param((), doc="further packing seeds run at the point "
+                                              "the depth and speed series share (25 µm, 2 m/s), "
+                                              "for the scatter that the speed and depth effects "
+                                              "are judged by", ge=0)
+
+    def validate(self) -> None:
+        if self.scene.packing_seed in self.scatter_packings:
+            raise ConfigError(f"CuttingStudyConfig.scatter_packings = {self.scatter_packings}: "
+                              f"must not repeat the scene's packing_seed {self.scene.packing_seed}")
 
 
-def _name(depth_m: float, speed: float) -> str:
-    return f"d{depth_m * 1e6:g}um-v{speed:g}"
+def _name(depth_m: float, speed: float, seed: int | None = None) -> str:
+    return f"d{depth_m * 1e6:g}um-v{speed:g}" + (f"-p{seed}" if seed is not None else "")
+
+
+def _cost(depth_m: float, speed: float) -> float:
+    """Steps of a run against one at 2 m/s (the stroke is the same, dt too)."""
+    return 2.0 / speed
 
 
 def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
@@ -56,16 +77,28 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
             continue
         seen.add((d, v))
         runs.append(RunSpec(_name(d, v), replace(cfg.scene, depth_m=d, speed_m_per_s=v),
-                            seed=cfg.scene.packing_seed))
+                            seed=cfg.scene.packing_seed, cost=_cost(d, v)))
+    d, v = cfg.speed_series_depth_m, cfg.depth_series_speed_m_per_s
+    for seed in cfg.scatter_packings:
+        runs.append(RunSpec(_name(d, v, seed), replace(cfg.scene, depth_m=d, speed_m_per_s=v,
+                                                       packing_seed=seed),
+                            seed=seed, cost=_cost(d, v)))
     return runs
 
 
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
     from tbc_analysis.post.signal import dominant_period
+    from yade_scripts import checkpoint
     from yade_scripts.cutting import failure_mode, run
     from tbcrun.config import to_dict
 
-    out = run(run_cfg, ctx.outdir, progress=ctx.progress)
+    # a long run saves its state every TBC_CHECKPOINT_EVERY_S (default 300 s) of wall time
+    # and, when the study is started again after a kill, resumes from the newest
+    # checkpoint of this configuration (the interrupted attempt's folder is archived)
+    out = run(run_cfg, ctx.outdir, progress=ctx.progress,
+              checkpoint_every_s=checkpoint.every_s_from_env(),
+              resume_from=ctx.checkpoint_candidates(), log=ctx.log)
+    checkpoint.discard(ctx.outdir)   # the finished run's files supersede it
     np.savez_compressed(ctx.outdir / "history.npz",
                         **{k: out[k] for k in ("t_s", "travel_m", "force_x_N", "force_z_N",
                                                "tensile", "shear")})
@@ -87,9 +120,15 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
         "bonds_intact_end": out["bonds_intact_end"],
         "bonds_per_particle": out["bonds_per_particle"], "dt_s": out["dt_s"],
         "steps": out["steps"], "engine_wall_s": out["engine_wall_s"],
+        "dt_ratio_max": out["dt_ratio_max"], "work_in_J": out["work_in_J"],
+        "kinetic_max_J": out["kinetic_max_J"], "resumed_from_step": out["resumed_from_step"],
         "mean_force_x_N": float(fx[steady].mean()) if steady.any() else float("nan"),
         "peak_force_x_N": float(fx.max()),
+        # the first peak: the largest F_x while the tool crosses its first column width
+        "first_peak_force_x_N": float(fx[(x >= out["first_contact_travel_m"]) & (
+            x <= out["first_contact_travel_m"] + run_cfg.column_width_m)].max(initial=0.0)),
         "mean_force_z_N": float(out["force_z_N"][steady].mean()) if steady.any() else float("nan"),
+        "peak_force_z_N": float(np.abs(out["force_z_N"]).max()),
         "cutting_energy_J": float(energy[-1]),
         "broken_tensile": int(out["tensile"][-1]), "broken_shear": int(out["shear"][-1]),
         "tensile_share": tensile_share,
@@ -111,6 +150,11 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     scene = cfg.scene
     d_c = float(griffith_critical_depth(cfg.young_Pa, cfg.hardness_Pa, cfg.toughness_Pa_sqrt_m))
     width = scene.ny * scene.column_width_m
+    if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
+        page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
+                  f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "
+                  "not the SPEC §2 scene; its forces and modes show that every step of the "
+                  "study runs, they are not the coating's production result.")
     if any(o.metrics.get("uncalibrated") for o in outcomes):
         page.note("These runs use the SPEC starting bond parameters (params = ''), not a "
                   "calibrated set: forces and failure modes are not yet the coating's.")
@@ -162,7 +206,9 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                 "energy (J)", "tensile", "shear", "chips", "fine mass share",
                 "force period (µs)", "column width/speed (µs)", "mode", "wall (s)"], rows,
                csv_name="runs.csv")
-    modes = {o.metrics["depth_m"]: o.metrics["failure_mode"] for o in outcomes
+    _series_figures(cfg, outcomes, page, d_c, width)
+    main = [o for o in outcomes if o.spec.config.packing_seed == scene.packing_seed]
+    modes = {o.metrics["depth_m"]: o.metrics["failure_mode"] for o in main
              if o.metrics["speed_m_per_s"] == cfg.depth_series_speed_m_per_s}
     ductile = [d for d, m in modes.items() if m == "ductile"]
     brittle = [d for d, m in modes.items() if m == "brittle"]
@@ -181,6 +227,136 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                   "mixed band is fed back to the fracture map (it keeps its default).")
 
 
+def _scatter(cfg: CuttingStudyConfig, outcomes) -> dict[str, tuple[float, float, int]]:
+    """Mean, sample sd and count over the packings run at the shared point (25 µm, 2 m/s)."""
+    from studies._ensembles import mean_sd
+
+    pts = [o.metrics for o in outcomes
+           if o.metrics["depth_m"] == cfg.speed_series_depth_m
+           and o.metrics["speed_m_per_s"] == cfg.depth_series_speed_m_per_s]
+    keys = ("first_peak_force_x_N", "mean_force_x_N", "peak_force_x_N", "mean_force_z_N",
+            "broken_tensile", "broken_shear", "cutting_energy_J")
+    out = {k: mean_sd([m.get(k) for m in pts]) for k in keys}
+    out["n_chips"] = mean_sd([m["chips"]["n_chips"] for m in pts])
+    out["chunk_mass_share"] = mean_sd([m["chips"]["chunk_mass_share"] for m in pts])
+    return out
+
+
+def _series_figures(cfg: CuttingStudyConfig, outcomes, page, d_c: float, width: float) -> None:
+    """Against depth: first peak and mean F_x beside Liu, broken bonds and cutting energy; against
+    speed: force, broken bonds and chips with the packings' scatter, the force period beside
+    column width / speed; the failure mode of every depth beside the fracture map's band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tbc_analysis.analytic import liu_cutting_force
+    from tbc_analysis.fracture_map import MixedBand, classify
+
+    seed0 = cfg.scene.packing_seed
+    main = [o.metrics for o in outcomes if o.spec.config.packing_seed == seed0]
+    depth = sorted((m for m in main if m["speed_m_per_s"] == cfg.depth_series_speed_m_per_s),
+                   key=lambda m: m["depth_m"])
+    speed = sorted((m for m in main if m["depth_m"] == cfg.speed_series_depth_m),
+                   key=lambda m: m["speed_m_per_s"])
+    sc = _scatter(cfg, outcomes)
+    n_sc = sc["mean_force_x_N"][2]
+    if n_sc > 1:
+        page.table(f"Scatter over {n_sc} packings at {cfg.speed_series_depth_m * 1e6:g} µm and "
+                   f"{cfg.depth_series_speed_m_per_s:g} m/s: the yardstick for the depth and "
+                   "speed effects", ["quantity", "mean", "sd", "sd / mean (%)"],
+                   [[k, v[0], v[1], 100 * v[1] / abs(v[0]) if v[0] else float("nan")]
+                    for k, v in sc.items()], csv_name="scatter.csv")
+        page.metrics["scatter"] = {k: {"mean": v[0], "sd": v[1], "n": v[2]} for k, v in sc.items()}
+    else:
+        page.note("One packing per point: add scatter_packings to judge the depth and speed "
+                  "effects against the packings' scatter.")
+
+    def bar(ax, x, key, **kw):   # the scatter of the shared point as an error bar
+        if n_sc > 1:
+            ax.errorbar([x], [sc[key][0]], yerr=[sc[key][1]], fmt="none", capsize=4,
+                        ecolor=kw.get("color", "k"))
+
+    if len(depth) > 1:
+        d = np.array([m["depth_m"] for m in depth])
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+        a1.plot(d * 1e6, [m["first_peak_force_x_N"] for m in depth], "o-", label="first peak F_x")
+        a1.plot(d * 1e6, [m["mean_force_x_N"] for m in depth], "s-", label="mean F_x")
+        bar(a1, cfg.speed_series_depth_m * 1e6, "mean_force_x_N", color="C1")
+        bar(a1, cfg.speed_series_depth_m * 1e6, "first_peak_force_x_N", color="C0")
+        dd = np.linspace(d.min(), d.max(), 50)
+        a1.plot(dd * 1e6, [float(liu_cutting_force(x, width)) for x in dd], "k--", lw=0.8,
+                label="Liu (analytic)")
+        a1.set_xlabel("depth of cut (µm)")
+        a1.set_ylabel("F_x on tool (N)")
+        a1.legend(fontsize=7)
+        a2.plot(d * 1e6, [m["broken_tensile"] for m in depth], "o-", label="tensile breaks")
+        a2.plot(d * 1e6, [m["broken_shear"] for m in depth], "s-", label="shear breaks")
+        bar(a2, cfg.speed_series_depth_m * 1e6, "broken_tensile", color="C0")
+        bar(a2, cfg.speed_series_depth_m * 1e6, "broken_shear", color="C1")
+        a2.set_xlabel("depth of cut (µm)")
+        a2.set_ylabel("broken bonds")
+        a3 = a2.twinx()
+        a3.plot(d * 1e6, [m["cutting_energy_J"] * 1e6 for m in depth], "^:", color="C2",
+                label="cutting energy")
+        a3.set_ylabel("cutting energy ∫F_x dx (µJ)", color="C2")
+        a2.legend(fontsize=7, loc="upper left")
+        page.figure(fig, "depth_series", f"Against depth at {cfg.depth_series_speed_m_per_s:g} m/s: "
+                    "first peak and mean F_x beside Liu's force, broken bonds and cutting energy; "
+                    "error bars: one sd over the packings of the shared point.")
+        plt.close(fig)
+    if len(speed) > 1:
+        v = np.array([m["speed_m_per_s"] for m in speed])
+        fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(13, 3.8))
+        a1.plot(v, [m["mean_force_x_N"] for m in speed], "s-", label="mean F_x")
+        a1.plot(v, [m["first_peak_force_x_N"] for m in speed], "o-", label="first peak F_x")
+        bar(a1, cfg.depth_series_speed_m_per_s, "mean_force_x_N", color="C0")
+        bar(a1, cfg.depth_series_speed_m_per_s, "first_peak_force_x_N", color="C1")
+        a1.set_xlabel("cutting speed (m/s)")
+        a1.set_ylabel("F_x on tool (N)")
+        a1.legend(fontsize=7)
+        a2.plot(v, [m["broken_tensile"] + m["broken_shear"] for m in speed], "o-",
+                label="broken bonds")
+        a2.plot(v, [m["chips"]["n_chips"] for m in speed], "s-", label="chips")
+        if n_sc > 1:
+            a2.errorbar([cfg.depth_series_speed_m_per_s], [sc["n_chips"][0]],
+                        yerr=[sc["n_chips"][1]], fmt="none", capsize=4, ecolor="C1")
+        a2.set_xlabel("cutting speed (m/s)")
+        a2.legend(fontsize=7)
+        per = [m["force_period_s"] * 1e6 for m in speed]
+        col = [m["column_period_s"] * 1e6 for m in speed]
+        a3.plot(v, per, "o", label="dominant period of F_x")
+        a3.plot(v, col, "k--", label="column width / speed")
+        a3.set_xlabel("cutting speed (m/s)")
+        a3.set_ylabel("period (µs)")
+        a3.set_yscale("log")
+        a3.legend(fontsize=7)
+        page.figure(fig, "speed_series", f"Against speed at {cfg.speed_series_depth_m * 1e6:g} µm: "
+                    "forces, broken bonds and chips (error bars: one sd over packings), and the "
+                    "dominant period of F_x beside column width / speed.")
+        plt.close(fig)
+    # the failure mode of every depth against the fracture map's default band (1, 2) d_c
+    band = MixedBand()
+    names = {0: "ductile", 1: "mixed", 2: "brittle"}
+    rows, agree = [], []
+    for m in depth:
+        predicted = names[int(classify(np.array([m["depth_m"]]), d_c, band)[0])]
+        agree.append(predicted == m["failure_mode"])
+        rows.append([m["depth_m"] * 1e6, m["depth_m"] / d_c, m["failure_mode"], predicted,
+                     m["tensile_share"], m["chips"]["chunk_mass_share"],
+                     "supports" if agree[-1] else "contradicts"])
+    if rows:
+        page.table(f"Failure mode of every depth (rule: yade_scripts.cutting.failure_mode) beside "
+                   f"the fracture map's band: ductile below {band.lower_factor:g} d_c, brittle from "
+                   f"{band.upper_factor:g} d_c (d_c = {d_c * 1e6:.3f} µm)",
+                   ["depth (µm)", "depth / d_c", "DEM mode", "map", "tensile share",
+                    "chunk mass share", "the DEM run"], rows, csv_name="modes.csv")
+        page.metrics["fracture_map_check"] = {
+            "depths_m": [m["depth_m"] for m in depth], "dem_modes": [r[2] for r in rows],
+            "map_modes": [r[3] for r in rows], "supports_brittle_bound": all(agree)}
+
+
 STUDY = Study(
     name="ch6",
     title="DEM cutting of the columnar coating (SPEC §2)",
@@ -188,7 +364,7 @@ STUDY = Study(
     design=design,
     execute=execute,
     report=report,
-    quick={"scene": {"nx": 3, "ny": 1, "height_m": 60e-6, "travel_m": 40e-6, "params": "",
+    quick={"scene": {"nx": 3, "ny": 1, "height_m": 60e-6, "travel_m": 40e-6, "params": "tbc",
                      "solid_fraction": 0.52, "mass_scale": 100.0, "vtk_every_m": 20e-6},
            "depths_m": (5e-6, 15e-6, 30e-6), "speed_series_depth_m": 15e-6},
     description=__doc__,

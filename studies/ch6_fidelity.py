@@ -1,42 +1,69 @@
-"""Speed against accuracy of the DEM cutting model (SPEC §2, issue 4 item 3).
+"""Speed against accuracy of the DEM cutting model (SPEC §2), judged by packing ensembles.
 
-One cut (depth and speed of the reference case) at several fidelities, each a
-legitimate reduction of the full 8 x 6-column, 5 µm-particle model:
+One cut (25 µm deep at 2 m/s, calibrated material, over a stroke shortened to 100 µm
+past first contact) at several fidelities, each a legitimate reduction of the full
+8 x 6-column, 5 µm-particle model, and each on several packings (``packings``):
 
-* ``slab``    one column wide (ny = 1): the free side faces replace neighbours;
-* ``short``   fewer columns along the cut (nx) and a shorter stroke;
-* ``coarse``  larger particles (radius x1.5: 3.4 x fewer particles; the packing of a
-  column only 3.3 diameters wide jams earlier, so its solid fraction is 0.48);
-* ``massN``   density scaling by N (time step x sqrt N; inertia of the chips x N).
+* ``reference``   the full model (SPEC §2 scene);
+* ``slab``        one row of columns across y (ny = 1) with free side faces;
+* ``slab-walls``  the same row between two frictionless walls: each wall is a mirror
+  plane, so the row stands for the inside of a wide cut (``CuttingConfig.side_walls``;
+  YADE's periodic cell cannot hold the tool, which spans the row);
+* ``slab-walls-massN``  the walled row with density scaling by N (time step x sqrt N;
+  inertia of the chips x N);
+* ``short``       fewer columns ahead of the tool (nx / 2), the same stroke;
+* ``coarse``      particles 1.5 x larger (3.4 x fewer; solid fraction 0.48, since a
+  column only 3.3 diameters wide jams earlier).
 
-For each: wall time, and the change it makes to the mean and peak cutting
-force, the chip statistics and the failure mode, against the most faithful run
-of the set (the first in the list).  The chart of wall time against error is
-what the quick fidelity of ``make demo`` is chosen from.
+Chip formation is chaotic: one run per fidelity cannot tell a bias from scatter (single
+runs moved the mean force by +27 % to +271 % with no trend).  So each fidelity is an
+ensemble, reported as mean ± sample standard deviation over its packings, and a
+reduction is accepted where its mean lies within the reference's scatter (one standard
+deviation of the reference runs) or within ``tolerance`` of the reference mean,
+whichever is larger (:func:`studies._ensembles.compare_ensembles`).  Forces, broken bonds
+and removed mass are compared per unit width of the cut (the slab is a sixth as wide).
+The chart of wall time against the change of the mean is what the production
+fidelity of ``make ch6`` is chosen from.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-from tbcrun import Config, RunSpec, Study, param
+import numpy as np
+
+from tbcrun import Config, ConfigError, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
-FIDELITIES = ("reference", "slab", "short", "coarse", "mass10", "mass100")
+FIDELITIES = ("reference", "slab", "slab-walls", "slab-walls-mass10", "slab-walls-mass100",
+              "short", "coarse")
 
 
 @dataclass(frozen=True)
 class FidelityConfig(Config):
-    reference: CuttingConfig = param(CuttingConfig(nx=4, ny=6, travel_m=120e-6))
-    fidelities: tuple[str, ...] = param(FIDELITIES, doc="runs, the first is the reference",
-                                        choices=None)
+    reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0))
+    fidelities: tuple[str, ...] = param(("reference", "slab", "slab-walls", "slab-walls-mass10",
+                                         "slab-walls-mass100"),
+                                        doc="fidelities to run; 'reference' must be one")
+    packings: tuple[int, ...] = param((0, 1, 2), doc="packing seeds of every fidelity (>= 3 "
+                                      "for a standard deviation worth the name)")
+    tolerance: float = param(0.10, doc="accepted change of a mean against the reference's, "
+                             "where the reference's scatter is smaller", ge=0.0, lt=1.0)
+    judge_against: str = param("reference", doc="the fidelity the others are judged against "
+                               "('reference', the full model, for the production decision; "
+                               "another to compare reductions among themselves)")
 
     def validate(self) -> None:
         bad = [f for f in self.fidelities if f not in FIDELITIES]
         if bad:
-            from tbcrun import ConfigError
-
             raise ConfigError(f"FidelityConfig.fidelities: unknown {bad}; allowed {FIDELITIES}")
+        if self.judge_against not in self.fidelities:
+            raise ConfigError(f"FidelityConfig.fidelities: must include judge_against = "
+                              f"{self.judge_against!r} (every fidelity is judged against it)")
+        if len(set(self.packings)) != len(self.packings) or not self.packings:
+            raise ConfigError(f"FidelityConfig.packings = {self.packings}: distinct seeds, at "
+                              "least one")
 
 
 def variant(ref: CuttingConfig, name: str) -> CuttingConfig:
@@ -44,79 +71,148 @@ def variant(ref: CuttingConfig, name: str) -> CuttingConfig:
         return ref
     if name == "slab":
         return replace(ref, ny=1)
+    if name.startswith("slab-walls"):
+        slab = replace(ref, ny=1, side_walls=True)
+        rest = name[len("slab-walls"):]
+        return replace(slab, mass_scale=ref.mass_scale * float(rest[len("-mass"):])) if rest \
+            else slab
     if name == "short":
-        return replace(ref, nx=max(1, ref.nx // 2), travel_m=ref.travel_m / 2)
+        return replace(ref, nx=max(1, ref.nx // 2))
     if name == "coarse":
-        # 7.5 µm spheres are only 3.3 diameters across a 50 µm column: the packing jams
-        # below 0.55, so the coarse model is also a little looser (part of the reduction)
         return replace(ref, radius_m=1.5 * ref.radius_m, fixed_layer_m=1.5 * ref.fixed_layer_m,
                        solid_fraction=min(ref.solid_fraction, 0.48))
-    if name.startswith("mass"):
-        return replace(ref, mass_scale=ref.mass_scale * float(name[4:]))
     raise ValueError(name)
 
 
+def run_cost(cfg: CuttingConfig, ref: CuttingConfig) -> float:
+    """Particle-steps against the reference's: particles ∝ nx ny / r³, steps ∝ 1 / (r sqrt(mass))."""
+    size = (ref.radius_m / cfg.radius_m) ** 4
+    return cfg.nx * cfg.ny / (ref.nx * ref.ny) * size * math.sqrt(ref.mass_scale / cfg.mass_scale)
+
+
 def design(cfg: FidelityConfig) -> list[RunSpec]:
-    return [RunSpec(name, variant(cfg.reference, name), seed=cfg.reference.packing_seed)
-            for name in cfg.fidelities]
+    runs = []
+    for name in cfg.fidelities:
+        v = variant(cfg.reference, name)
+        for seed in cfg.packings:
+            runs.append(RunSpec(f"{name}-p{seed}", replace(v, packing_seed=seed), seed=seed,
+                                cost=run_cost(v, cfg.reference)))
+    return runs
 
 
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
     from studies.ch6_cutting import execute as cut
 
-    return cut(run_cfg, ctx)
-
-
-def report(cfg: FidelityConfig, outcomes, page) -> None:
-    from studies._speed_accuracy import chart, relative_changes
-
-    ref = outcomes[0].metrics
-    changes = relative_changes(outcomes, {
-        "mean F_x": lambda m: m["mean_force_x_N_per_m"],
-        "peak F_x": lambda m: m["peak_force_x_N_per_m"]})
-    rows = []
-    for o, c in zip(outcomes, changes):
-        m = o.metrics
-        d_chunk = m["chips"]["chunk_mass_share"] - ref["chips"]["chunk_mass_share"]
-        rows.append([o.spec.name, m["n_particles"], m["engine_wall_s"],
-                     100 * c["change"]["mean F_x"], 100 * c["change"]["peak F_x"],
-                     m["chips"]["n_chips"], 100 * d_chunk, m["failure_mode"]])
-    page.table(f"Against the reference run '{outcomes[0].spec.name}' (forces compared per unit "
-               "width)", ["run", "particles", "wall (s)", "mean F_x error (%)",
-                                           "peak F_x error (%)", "chips",
-                                           "Δ chunk mass share (points)", "mode"], rows,
-               csv_name="fidelity.csv")
-    chart(page, changes, "speed_accuracy", "Speed against accuracy of the cutting model's "
-          "reductions.")
-    page.metrics["fidelity"] = {c["name"]: {"wall_s": c["wall_s"],
-                                            "mean_force_error": c["change"]["mean F_x"],
-                                            "peak_force_error": c["change"]["peak F_x"]}
-                                for c in changes}
+    return _per_width(cut(run_cfg, ctx), run_cfg)
 
 
 def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
-    """Forces per unit width so that runs of different widths compare."""
+    """Forces, broken bonds and removed mass per unit width, so that runs of different widths
+    compare."""
     w = cfg.ny * cfg.column_width_m
     out = dict(metrics)
-    for k in ("mean_force_x", "peak_force_x"):
-        out[f"{k}_N_per_m"] = metrics[f"{k}_N"] / w
+    for k in ("mean_force_x", "peak_force_x", "mean_force_z", "peak_force_z"):
+        if f"{k}_N" in metrics:
+            out[f"{k}_N_per_m"] = metrics[f"{k}_N"] / w
+    for k in ("broken_tensile", "broken_shear"):
+        if k in metrics:
+            out[f"{k}_per_m"] = metrics[k] / w
+    if "chips" in metrics:
+        out["removed_mass_kg_per_m"] = metrics["chips"]["removed_mass_kg"] / w
     return out
 
 
-def _normalised_execute(run_cfg: CuttingConfig, ctx) -> dict:
-    return _per_width(execute(run_cfg, ctx), run_cfg)
+QUANTITIES = {
+    "mean F_x (N/m)": lambda m: m["mean_force_x_N_per_m"],
+    "peak F_x (N/m)": lambda m: m["peak_force_x_N_per_m"],
+    "mean F_z (N/m)": lambda m: m["mean_force_z_N_per_m"],
+    "peak |F_z| (N/m)": lambda m: m["peak_force_z_N_per_m"],
+    "tensile breaks (1/m)": lambda m: m["broken_tensile_per_m"],
+    "shear breaks (1/m)": lambda m: m["broken_shear_per_m"],
+    "removed mass (kg/m)": lambda m: m["removed_mass_kg_per_m"],
+    "chunk mass share": lambda m: m["chips"]["chunk_mass_share"],
+}
+
+
+def report(cfg: FidelityConfig, outcomes, page) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from studies._ensembles import compare_ensembles, ensemble_chart
+
+    groups: dict[str, list] = {}
+    for o in outcomes:
+        groups.setdefault(o.spec.name.rsplit("-p", 1)[0], []).append(o)
+    ref_name = cfg.judge_against
+    if ref_name not in groups:
+        page.fail(f"no finished '{ref_name}' run: nothing to judge the reductions against")
+        return
+    if ref_name != "reference":
+        page.note(f"Judged against '{ref_name}', not the full model: this compares reductions "
+                  "among themselves; the production decision needs the full model as reference.")
+    names = [ref_name] + [f for f in cfg.fidelities if f in groups and f != ref_name]
+    rows = compare_ensembles({n: [o.metrics for o in groups[n]] for n in names}, QUANTITIES,
+                             ref_name, cfg.tolerance)
+    walls = {n: float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]])) for n in names}
+    if len(cfg.packings) < 3:
+        page.note(f"{len(cfg.packings)} packing(s) per fidelity: the standard deviations are "
+                  "not yet worth the name (the issue asks for at least 3).")
+    table = []
+    for r in rows:
+        n = r["variant"]
+        modes = [o.metrics["failure_mode"] for o in groups[n]]
+        cells = [n, r["runs"], walls[n]]
+        for q in QUANTITIES:
+            v = r["quantities"][q]
+            cells.append(f"{v['mean']:.4g} ± {v['sd']:.2g}" if v["n"] else "—")
+            cells.append("" if n == ref_name else
+                         f"{100 * v['change']:+.0f} % {'ok' if v['accepted'] else 'out'}")
+        cells += [", ".join(f"{modes.count(m)} {m}" for m in sorted(set(modes))),
+                  "reference" if n == ref_name else ("accepted" if r["accepted"] else "refused")]
+        table.append(cells)
+    header = ["fidelity", "runs", "mean wall (s)"]
+    for q in QUANTITIES:
+        header += [f"{q}, mean ± sd", "change"]
+    header += ["failure modes", "verdict"]
+    page.table(f"Each fidelity over packings {list(cfg.packings)} against '{ref_name}' "
+               f"(accepted: |Δmean| within max(sd of the reference, {100 * cfg.tolerance:g} % of "
+               "its mean) for every quantity)", header, table, csv_name="fidelity.csv")
+    ensemble_chart(page, [r for r in rows], walls, "speed_accuracy",
+                   "Speed against accuracy of the cutting model's reductions: mean wall time "
+                   "of a run against the change of the ensemble mean, error bars one standard "
+                   "deviation over packings.", ref_name)
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for k, n in enumerate(names):
+        sizes = np.concatenate([np.asarray(o.metrics["chips"]["sizes_particles"], float)
+                                for o in groups[n]] or [np.zeros(0)])
+        if sizes.size:
+            ax.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
+                    histtype="step", color=f"C{k}", label=f"{n} ({len(groups[n])} runs)",
+                    weights=np.full(sizes.size, 1.0 / len(groups[n])))
+    ax.set_xscale("log")
+    ax.set_xlabel("chip size (particles)")
+    ax.set_ylabel("chips per run")
+    ax.legend(fontsize=7)
+    page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
+                "packings (per run).")
+    plt.close(fig)
+    page.metrics["fidelity"] = {r["variant"]: dict(r, wall_s=walls[r["variant"]]) for r in rows}
+    page.metrics["judged_against"] = ref_name
+    page.metrics["accepted"] = [r["variant"] for r in rows
+                                if r["accepted"] and r["variant"] != ref_name]
 
 
 STUDY = Study(
     name="ch6-fidelity",
-    title="DEM cutting: speed against accuracy of the model reductions",
+    title="DEM cutting: speed against accuracy of the model reductions, over packings",
     config_cls=FidelityConfig,
     design=design,
-    execute=_normalised_execute,
+    execute=execute,
     report=report,
-    quick={"reference": {"nx": 3, "ny": 1, "height_m": 60e-6, "depth_m": 15e-6,
-                         "travel_m": 30e-6, "params": "", "solid_fraction": 0.52,
-                         "mass_scale": 10.0, "vtk_every_m": 0.0},
-           "fidelities": ("reference", "short", "mass10")},
+    quick={"reference": {"nx": 3, "ny": 2, "height_m": 60e-6, "depth_m": 15e-6, "solid_fraction": 0.52,
+                         "travel_m": 20e-6, "mass_scale": 100.0},
+           "fidelities": ("reference", "slab-walls"), "packings": (0, 1)},
     description=__doc__,
 )

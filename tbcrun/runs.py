@@ -156,7 +156,7 @@ class RunFolder:
             return False
         except PermissionError:
             return True
-        return pid != os.getpid()
+        return pid != os.getpid() and not _is_zombie(pid)
 
     # -- writing -------------------------------------------------------
     def archive(self) -> Path | None:
@@ -212,6 +212,16 @@ class RunFolder:
         self._write("meta.json", meta)
 
 
+def _is_zombie(pid: int) -> bool:
+    """True if ``pid`` has exited but was not reaped (a killed worker whose parent died
+    before it, where nothing reaps orphans): it holds no run folder any more."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
 def _json_default(obj: Any) -> Any:
     try:
         import numpy as np
@@ -239,6 +249,16 @@ class RunContext:
         """Append a time-stamped line to ``log.txt`` in the run folder."""
         with open(self.outdir / "log.txt", "a") as fh:
             fh.write(f"{_now()} {message}\n")
+
+    def checkpoint_candidates(self) -> list[Path]:
+        """Folders a resumed run may find its checkpoint in, newest first: this attempt's
+        folder, then the earlier attempts that :meth:`RunFolder.archive` kept (an
+        interrupted run's files move to ``attempts/NNN-running/`` before it starts again).
+        A scene checks that a checkpoint found there belongs to its configuration."""
+        attempts = self.outdir / "attempts"
+        earlier = sorted((p for p in attempts.iterdir() if p.is_dir()),
+                         key=lambda p: p.name, reverse=True) if attempts.is_dir() else []
+        return [self.outdir, *earlier]
 
     def progress(self, fraction: float, message: str = "") -> None:
         """Record progress of a long run in ``progress.json`` (read by the study display)."""

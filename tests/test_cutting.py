@@ -95,16 +95,224 @@ def test_ch6_quick_single_run(tmp_path):
 
 
 def test_fidelity_variants_are_the_stated_reductions():
-    from studies.ch6_fidelity import STUDY, FidelityConfig, _per_width, variant
+    from studies.ch6_fidelity import STUDY, FidelityConfig, _per_width, run_cost, variant
 
-    ref = CuttingConfig(nx=4, ny=6)
-    assert variant(ref, "slab").ny == 1
-    assert (variant(ref, "short").nx, variant(ref, "short").travel_m) == (2, ref.travel_m / 2)
+    ref = CuttingConfig(nx=8, ny=6)
+    assert variant(ref, "slab").ny == 1 and not variant(ref, "slab").side_walls
+    walls = variant(ref, "slab-walls-mass10")
+    assert (walls.ny, walls.side_walls, walls.mass_scale) == (1, True, 10.0)
+    assert (variant(ref, "short").nx, variant(ref, "short").travel_m) == (4, ref.travel_m)
     assert variant(ref, "coarse").radius_m == pytest.approx(1.5 * ref.radius_m)
-    assert variant(ref, "mass100").mass_scale == pytest.approx(100 * ref.mass_scale)
+    # particle-steps: a sixth of the particles, sqrt(10) fewer steps
+    assert run_cost(walls, ref) == pytest.approx(1 / 6 / 10 ** 0.5)
+    assert run_cost(variant(ref, "coarse"), ref) == pytest.approx(1.5 ** -4)
     specs = STUDY.design(FidelityConfig())
-    assert [s.name for s in specs][0] == "reference" and len({s.run_id for s in specs}) == 6
-    m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0}, ref)
+    assert [s.name for s in specs][:3] == ["reference-p0", "reference-p1", "reference-p2"]
+    assert len({s.run_id for s in specs}) == 15 and {s.config.packing_seed for s in specs} == {0, 1, 2}
+    m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0, "broken_tensile": 30,
+                    "chips": {"removed_mass_kg": 1e-9}}, ref)
     assert m["mean_force_x_N_per_m"] == pytest.approx(3.0 / 300e-6)
+    assert m["broken_tensile_per_m"] == pytest.approx(30 / 300e-6)
+    assert m["removed_mass_kg_per_m"] == pytest.approx(1e-9 / 300e-6)
     with pytest.raises(ConfigError, match="unknown \\['faster'\\]"):
         FidelityConfig(fidelities=("reference", "faster"))
+    with pytest.raises(ConfigError, match="must include judge_against = .reference."):
+        FidelityConfig(fidelities=("slab",))
+
+
+def test_ensemble_acceptance_rule():
+    from studies._ensembles import compare_ensembles, mean_sd
+
+    m, sd, n = mean_sd([1.0, 2.0, 3.0, float("nan")])
+    assert (m, n) == (2.0, 3) and sd == pytest.approx(1.0)
+    groups = {"reference": [{"f": 9.0}, {"f": 10.0}, {"f": 11.0}],     # mean 10, sd 1
+              "inside_sd": [{"f": 11.0}, {"f": 10.6}, {"f": 11.4}],    # mean 11: within sd 1
+              "inside_tol": [{"f": 8.9}, {"f": 9.0}, {"f": 9.1}],      # -1.0 = 10 %: the band
+              "outside": [{"f": 13.0}, {"f": 14.0}]}                   # +35 %
+    rows = {r["variant"]: r for r in compare_ensembles(groups, {"F": lambda q: q["f"]},
+                                                        "reference", tolerance=0.10)}
+    assert rows["inside_sd"]["quantities"]["F"]["change"] == pytest.approx(0.10)
+    assert rows["inside_sd"]["accepted"] and rows["inside_tol"]["accepted"]
+    assert not rows["outside"]["accepted"]
+    assert rows["outside"]["quantities"]["F"]["band"] == pytest.approx(1.0)
+    # a tight reference: the 10 % tolerance is the band
+    tight = {"reference": [{"f": 10.0}, {"f": 10.01}], "v": [{"f": 10.9}, {"f": 11.1}]}
+    (r0, r1) = compare_ensembles(tight, {"F": lambda q: q["f"]}, "reference", 0.10)
+    assert r1["quantities"]["F"]["band"] == pytest.approx(1.0005) and r1["accepted"]
+    with pytest.raises(KeyError, match="reference 'ref'"):
+        compare_ensembles(groups, {"F": lambda q: q["f"]}, "ref")
+
+
+@pytest.mark.yade
+def test_ch6_fidelity_quick_ensembles(tmp_path):
+    import json
+
+    from studies.ch6_fidelity import STUDY
+    from tbcrun import run_study
+
+    cfg = STUDY.config(quick=True)
+    out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
+                    executor="inline", stream=io.StringIO())
+    assert [o.status for o in out] == ["done"] * 4
+    metrics = json.loads((tmp_path / "p" / "ch6-fidelity" / "metrics.json").read_text())
+    ref = [o.metrics["mean_force_x_N_per_m"] for o in out if o.spec.name.startswith("reference")]
+    fid = metrics["fidelity"]
+    assert fid["reference"]["quantities"]["mean F_x (N/m)"]["mean"] == pytest.approx(np.mean(ref))
+    assert fid["reference"]["quantities"]["mean F_x (N/m)"]["sd"] == pytest.approx(np.std(ref, ddof=1))
+    slab = fid["slab-walls"]["quantities"]["mean F_x (N/m)"]
+    assert slab["change"] == pytest.approx(slab["mean"] / np.mean(ref) - 1.0)
+    # the walled slab is one row of the reference's two: half the particles
+    n = {o.spec.name: o.metrics["n_particles"] for o in out}
+    assert n["slab-walls-p0"] < 0.6 * n["reference-p0"]
+    page = (tmp_path / "p" / "ch6-fidelity" / "index.html").read_text()
+    assert "speed_accuracy.png" in page and "chip_sizes.png" in page
+
+
+# ---------------------------------------------------------------- checkpoints and stability
+class _Interrupt(Exception):
+    """Stands for a kill in the middle of a run (raised from the progress callback)."""
+
+
+def _short_cut(**over):
+    base = dict(params="tbc", mass_scale=100.0, travel_m=20e-6, vtk_every_m=0.0,
+                samples_per_m=4e6)
+    base.update(over)
+    return quick_config(**base)
+
+
+@pytest.mark.yade
+def test_interrupted_cut_resumes_from_its_checkpoint_to_round_off(tmp_path):
+    from yade_scripts import checkpoint
+    from yade_scripts.cutting import run
+
+    cfg = _short_cut()
+    whole = run(cfg, tmp_path / "whole")
+    calls = []
+
+    def stop_late(fraction, msg):   # a kill after at least two checkpoints were written
+        calls.append(fraction)
+        if len(calls) == 3:
+            raise _Interrupt
+
+    with pytest.raises(_Interrupt):
+        run(cfg, tmp_path / "cut", progress=stop_late, checkpoint_every_s=1e-9)
+    meta = checkpoint.read_meta(tmp_path / "cut" / "checkpoint")
+    assert 0 < meta["iteration"] < whole["steps"]
+    resumed = run(cfg, tmp_path / "resumed", resume_from=[tmp_path / "cut"])
+    assert resumed["resumed_from_step"] == meta["iteration"] - 1   # O.iter counts the bonding step
+    assert resumed["steps"] == whole["steps"]
+    # the same history, sample for sample, to round-off of the force sums
+    np.testing.assert_array_equal(resumed["t_s"], whole["t_s"])
+    scale = np.abs(whole["force_x_N"]).max()
+    assert np.abs(resumed["force_x_N"] - whole["force_x_N"]).max() < 1e-6 * scale
+    assert np.abs(resumed["force_z_N"] - whole["force_z_N"]).max() < 1e-6 * scale
+    assert abs(int(resumed["tensile"][-1]) - int(whole["tensile"][-1])) <= 1
+    assert abs(int(resumed["shear"][-1]) - int(whole["shear"][-1])) <= 1
+    assert resumed["work_in_J"] == pytest.approx(whole["work_in_J"], rel=1e-6)
+    # another configuration's checkpoint is refused, never resumed
+    with pytest.raises(checkpoint.CheckpointMismatch, match="refusing to resume"):
+        run(_short_cut(depth_m=16e-6), tmp_path / "other", resume_from=[tmp_path / "cut"])
+
+
+def test_checkpoint_interval_from_the_environment(monkeypatch):
+    from yade_scripts import checkpoint
+
+    monkeypatch.delenv(checkpoint.ENV_EVERY, raising=False)
+    assert checkpoint.every_s_from_env() == checkpoint.DEFAULT_EVERY_S
+    monkeypatch.setenv(checkpoint.ENV_EVERY, "12.5")
+    assert checkpoint.every_s_from_env() == 12.5
+    for bad in ("soon", "-1"):
+        monkeypatch.setenv(checkpoint.ENV_EVERY, bad)
+        with pytest.raises(ValueError, match="TBC_CHECKPOINT_EVERY_S"):
+            checkpoint.every_s_from_env()
+
+
+def test_run_context_finds_the_archived_attempts_newest_first(tmp_path):
+    from tbcrun.runs import RunContext
+
+    for name in ("001-running", "003-failed", "002-running"):
+        (tmp_path / "attempts" / name).mkdir(parents=True)
+    ctx = RunContext(outdir=tmp_path, seed=0, run_id="x")
+    assert [p.name for p in ctx.checkpoint_candidates()] == [
+        tmp_path.name, "003-failed", "002-running", "001-running"]
+
+
+def test_energy_and_time_step_checks_name_the_cause():
+    from yade_scripts.bonded_material import UnstableRun
+    from yade_scripts.cutting import (DT_FACTOR_LIMIT, ENERGY_GROWTH_LIMIT, check_energy,
+                                      check_time_step)
+
+    check_energy(1.0, 1.0 / ENERGY_GROWTH_LIMIT, 1e-12, 10)   # at the threshold: accepted
+    with pytest.raises(UnstableRun, match="energy growth at step 10"):
+        check_energy(1.0 + 1e-9, 1.0 / ENERGY_GROWTH_LIMIT, 0.0, 10)
+    check_time_step(DT_FACTOR_LIMIT * 1e-9, 1e-9, 5)
+    with pytest.raises(UnstableRun, match="above the measured stable limit"):
+        check_time_step(DT_FACTOR_LIMIT * 1.001e-9, 1e-9, 5)
+
+
+@pytest.mark.yade
+def test_killed_study_resumes_when_started_again(tmp_path):
+    """`tbcrun run ch6` killed (SIGKILL, as a stopped machine) after a checkpoint: started
+    again, it archives the interrupted attempt, resumes from its checkpoint and gives the
+    result of an uninterrupted run."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from studies.ch6_cutting import STUDY
+    from tbcrun import run_study
+
+    repo = Path(__file__).resolve().parents[1]
+    over = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scene": {"travel_m": 20e-6}}
+    args = [sys.executable, "-m", "tbcrun", "run", "ch6", "--quick", "--workers", "1",
+            "--set", "depths_m=[15e-6]", "--set", "speeds_m_per_s=[2.0]",
+            "--set", "scene.travel_m=20e-6",
+            "--results", str(tmp_path / "r"), "--reports", str(tmp_path / "p")]
+    env = dict(os.environ, TBC_CHECKPOINT_EVERY_S="1", OMP_NUM_THREADS="1")
+    first = subprocess.Popen(args, cwd=repo, env=env, start_new_session=True,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 600
+    while not list((tmp_path / "r").glob("ch6/*/checkpoint/meta.json")):
+        assert first.poll() is None, first.stderr.read().decode()[-2000:]
+        assert time.time() < deadline, "no checkpoint written in 600 s"
+        time.sleep(0.2)
+    os.killpg(first.pid, signal.SIGKILL)
+    first.wait()
+    second = subprocess.run(args, cwd=repo, env=env, capture_output=True, text=True, timeout=900)
+    assert second.returncode == 0, second.stderr[-2000:]
+    assert "earlier running attempt kept in" in second.stderr
+    (folder,) = (tmp_path / "r" / "ch6").iterdir()
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["resumed_from_step"] > 0
+    assert "resumed from" in (folder / "log.txt").read_text()
+    assert not (folder / "checkpoint").exists()          # discarded once finished
+    assert list((folder / "attempts").glob("001-running/checkpoint/scene.yade.gz"))
+    # the same numbers as a run that was never interrupted
+    cfg = STUDY.config(quick=True, data=over)
+    (whole,) = run_study(STUDY, cfg, results_root=tmp_path / "r2", reports_root=tmp_path / "p2",
+                         executor="inline", stream=io.StringIO())
+    assert whole.metrics["resumed_from_step"] is None
+    assert metrics["steps"] == whole.metrics["steps"]
+    for key in ("mean_force_x_N", "peak_force_x_N", "cutting_energy_J"):
+        assert metrics[key] == pytest.approx(whole.metrics[key], rel=1e-6), key
+
+
+@pytest.mark.yade
+def test_a_step_above_the_measured_limit_is_refused_and_blows_up(tmp_path):
+    """Above DT_SAFETY_MAX the scene refuses to start; past the measured limit itself (the
+    sweep's first failing factor, 2.8 x sqrt(m/Σk)) the run, with the limit switched off,
+    creates kinetic energy the tool never put in and the energy check stops it."""
+    from yade_scripts.bonded_material import UnstableRun
+    from yade_scripts.cutting import DT_FACTOR_LIMIT, DT_SAFETY_MAX, run
+
+    with pytest.raises(UnstableRun, match="above the largest safe factor"):
+        run(_short_cut(dt_safety=1.01 * DT_SAFETY_MAX), tmp_path / "refused")
+    cfg = quick_config(params="tbc", depth_m=25e-6, travel_m=30e-6, vtk_every_m=0.0,
+                       samples_per_m=2e7, dt_safety=2.8)
+    assert cfg.dt_safety > DT_FACTOR_LIMIT
+    with pytest.raises(UnstableRun, match="energy growth|NaN|particle speed"):
+        run(cfg, tmp_path / "unstable", check_dt_limit=False)

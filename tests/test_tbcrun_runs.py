@@ -319,3 +319,26 @@ def test_eta_weighs_runs_by_cost():
     assert p.eta_s() == pytest.approx(110.0 / 10.0 * 1.0 / 1)
     p.update("b", DONE, 9.0)
     assert "ETA" not in out.getvalue().splitlines()[-1]
+
+
+def test_an_unreaped_dead_worker_holds_no_run_folder():
+    """A killed worker whose parent died first stays a zombie where nothing reaps orphans;
+    `kill(pid, 0)` still succeeds on it, but it is not running the folder any more."""
+    import subprocess
+    import time
+
+    from tbcrun.runs import _is_zombie
+
+    child = subprocess.Popen(["true"])
+    deadline = time.time() + 10
+    while not _is_zombie(child.pid):
+        assert time.time() < deadline, "the exited child never showed as a zombie"
+        time.sleep(0.01)
+    child.wait()
+    assert not _is_zombie(child.pid)   # reaped: gone
+    live = subprocess.Popen(["sleep", "5"])
+    try:
+        assert not _is_zombie(live.pid)
+    finally:
+        live.kill()
+        live.wait()

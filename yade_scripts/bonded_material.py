@@ -370,16 +370,23 @@ def _labelled(name: str):
             "bonded_law": loop.lawDispatcher.functors[0]}[name]
 
 
-def stable_time_step() -> float:
+def stable_time_step(bodies=None) -> float:
     """Stable explicit time step min_i sqrt(m_i / Σ_j (kn_ij + ks_ij)) over the bodies.
 
     The single-body estimate of YADE's ``GlobalStiffnessTimeStepper``: the
     critical step of a mass on parallel springs is 2 sqrt(m/k); using
-    sqrt(m/Σk) keeps a factor 2 for coupled modes.  Falls back to
-    ``utils.PWaveTimeStep()`` when there are no interactions yet.
+    sqrt(m/Σk) keeps a factor 2 for coupled modes.  Every real interaction of a
+    body counts, contacts with a tool's facets included (their stiffness adds to
+    the sphere's sum).  ``bodies``: the ids to take the minimum over (the
+    particles; a facet has no mass of its own); all bodies with mass when None.
+    Falls back to ``utils.PWaveTimeStep()`` when there are no interactions yet.
+    The rotational stiffness of bond moments is not in this estimate: the factor
+    that multiplies it is measured per scene (``yade_scripts/cutting.py``,
+    ``DT_FACTOR_LIMIT``).
     """
     from yade import O, utils
 
+    keep = None if bodies is None else set(bodies)
     k = {}
     for i in O.interactions:
         if not i.isReal:
@@ -388,10 +395,13 @@ def stable_time_step() -> float:
         if kk == 0.0 and hasattr(i.phys, "E"):  # CPM stores E and crossSection
             kk = float(i.phys.E) * float(i.phys.crossSection) / float(i.phys.refLength)
         for b in (i.id1, i.id2):
-            k[b] = k.get(b, 0.0) + kk
-    if not k:
+            if keep is None or b in keep:
+                k[b] = k.get(b, 0.0) + kk
+    steps = [math.sqrt(O.bodies[b].state.mass / kk) for b, kk in k.items()
+             if kk > 0 and O.bodies[b].state.mass > 0]
+    if not steps:
         return float(utils.PWaveTimeStep())
-    return float(min(math.sqrt(O.bodies[b].state.mass / kk) for b, kk in k.items() if kk > 0))
+    return float(min(steps))
 
 
 # ------------------------------------------------------------------ pore collapse

@@ -47,6 +47,16 @@ from yade_scripts._columnar import ColumnarScene
 
 INTERFACES = ("none", "weak", "full")
 
+# Stability of the explicit step, measured on this scene (benchmarks/dem_time_step.py, the
+# calibrated CohFrict material with bond moments, the tool in contact, 2 m/s, 25 µm): the
+# largest multiple of the estimate sqrt(m/Σk) of bonded_material.stable_time_step (over
+# the particles, tool contacts included) at which the cut ran stable; the next factor of
+# the sweep failed by energy growth.  benchmarks/results/dem_time_step-*.json.
+DT_FACTOR_LIMIT = 2.4       # stable at 2.4, energy growth at 2.8 (tool x1 and x10)
+DT_MARGIN = 2.0             # safety margin below the measured limit
+DT_SAFETY_MAX = DT_FACTOR_LIMIT / DT_MARGIN   # the largest dt_safety a run accepts
+ENERGY_GROWTH_LIMIT = 1.5   # kinetic energy above this x the tool's work: a blow-up
+
 
 @dataclass(frozen=True)
 class CuttingConfig(ColumnarScene, Config):
@@ -79,12 +89,16 @@ class CuttingConfig(ColumnarScene, Config):
     tool_young_factor: float = param(10.0, doc="tool contact modulus / coating's", gt=0.0)
     tool_friction: float = param(0.2, doc="tool-coating Coulomb friction", ge=0.0, le=2.0)
     # numerics and output
-    dt_safety: float = param(0.3, doc="time step / stable limit", gt=0.0, le=0.8)
+    dt_safety: float = param(0.3, doc="time step / stiffness estimate sqrt(m/Σk); runs refuse "
+                             "more than DT_SAFETY_MAX (measured)", gt=0.0, le=3.0)
     samples_per_m: float = param(2e6, unit="1/m", doc="force samples per metre of travel",
                                  gt=0.0)
     vtk_every_m: float = param(50e-6, unit="m", doc="ParaView frame every this travel; 0: none",
                                ge=0.0)
     fine_chip_max_particles: int = param(5, doc="chips up to this size are 'fine'", ge=1)
+    side_walls: bool = param(False, doc="frictionless walls on the y faces: a mirror plane each "
+                             "side, so a row of ny columns stands for the inside of a wide "
+                             "cut (the reduced model's slab)", record_default=False)
 
     def inputs(self) -> dict:
         """The calibrated material this scene reads (part of the run's identity)."""
@@ -111,9 +125,11 @@ class CuttingConfig(ColumnarScene, Config):
         else:
             mat = MaterialConfig(law="jcfpm", radius_m=self.radius_m, bonding_range=1.5,
                                  stiffness_ratio=1.0 / 3.0, block_rotations=False)
+        # the material's dt_safety only sets the step of the bonding pass; build() sets the
+        # scene's step from self.dt_safety (which the stability sweep takes past 0.8)
         return replace(mat, damping=self.damping,
                        density_kg_m3=mat.density_kg_m3 * self.mass_scale,
-                       dt_safety=self.dt_safety)
+                       dt_safety=min(self.dt_safety, 0.8))
 
     def tool_spec(self):
         h = max(1.5 * self.depth_m + 4 * self.radius_m, 40e-6)
@@ -214,6 +230,36 @@ def tool_material(mat_cfg, young_factor: float, friction: float):
                        shearCohesion=0.0, **common)
 
 
+def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
+    """Two fixed frictionless walls (two facets each) on the layer's y faces; returns their ids.
+
+    A frictionless wall is the boundary condition of a mirror plane (no normal
+    displacement, no shear traction): a row of columns between two of them is a slice of
+    a cut that is wide against the row.  YADE's periodic cell cannot give the same here,
+    since its collider refuses a body longer than half the period and the tool spans the
+    row's width.  The walls' contact modulus is ``tool_young_factor`` x the coating's: a
+    sphere against its mirror image has the normal stiffness 2 E R, and the facet contact
+    of CohFrict gives 4 f E R / (2 f + 1) (1.90 E R for f = 10).  They reach from the
+    fixed base to twice the layer's height, so that chips stay between them while they
+    form; debris thrown higher leaves the slice, as it leaves a real cut.
+    """
+    from yade import O, utils
+
+    lo, hi = layer.box_min_m, layer.box_max_m
+    pad = 4.0 * cfg.column_width_m
+    x0, x1, z0, z1 = lo[0] - pad, hi[0] + pad, lo[2], lo[2] + 2.0 * (hi[2] - lo[2])
+    # at the outermost particle surfaces, so that no wall starts in contact with overlap
+    y_lo = float(np.min(layer.positions_m[:, 1] - layer.radii_m))
+    y_hi = float(np.max(layer.positions_m[:, 1] + layer.radii_m))
+    wall_mat = O.materials.append(tool_material(mat_cfg, cfg.tool_young_factor, 0.0))
+    ids = []
+    for y in (y_lo, y_hi):
+        a, b, c, d = (x0, y, z0), (x1, y, z0), (x1, y, z1), (x0, y, z1)
+        for tri in ((a, b, c), (a, c, d)):
+            ids.append(O.bodies.append(utils.facet(tri, material=wall_mat, fixed=True)))
+    return ids
+
+
 def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     """Create the scene in YADE's ``O``; returns ids and bookkeeping."""
     from yade import O, ymport
@@ -263,15 +309,17 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     tool_ids = O.bodies.append(ymport.stl(str(stl), material=tool_mat))
     for i in tool_ids:
         O.bodies[i].state.vel = (-cfg.speed_m_per_s, 0, 0)
+    wall_ids = side_walls(cfg, layer, mat_cfg) if cfg.side_walls else []
     collider = next(e for e in O.engines if "Collider" in type(e).__name__)
     loop = next(e for e in O.engines if type(e).__name__ == "InteractionLoop")
     collider.boundDispatcher.functors = list(collider.boundDispatcher.functors) + [Bo1_Facet_Aabb()]
     facet_ig2 = Ig2_Facet_Sphere_ScGeom6D() if mat_cfg.law == "cohfrict" else Ig2_Facet_Sphere_ScGeom()
     loop.geomDispatcher.functors = list(loop.geomDispatcher.functors) + [facet_ig2]
-    dt_limit = bm.stable_time_step()
+    dt_limit = bm.stable_time_step(ids)
     O.dt = cfg.dt_safety * dt_limit
     bond_stats = dict(bond_stats, bonds_after_interface=len(bm.bond_pairs()))
     return {"ids": ids, "tool_ids": list(tool_ids), "fixed": fixed, "layer": layer,
+            "wall_ids": wall_ids,
             "tool_spec": spec, "bond_stats": bond_stats, "cross_column_pairs": cross,
             "interface_changed": changed, "dt_limit_s": dt_limit, "material": mat_cfg}
 
@@ -312,17 +360,78 @@ def write_frame(path_prefix: Path, ids: list[int], column_id: np.ndarray, chip: 
                  meshio.Mesh(tool_points_m, [("triangle", tool_triangles)]))
 
 
+def particle_kinetic_energy_J(ids: list[int]) -> float:
+    """Translational and rotational kinetic energy of the bodies ``ids`` [J] (YADE's
+    ``State.inertia`` is the diagonal of the inertia tensor in the principal frame, which
+    for a sphere is isotropic, so the sum does not depend on the frame)."""
+    from yade import O
+
+    e = 0.0
+    for i in ids:
+        st = O.bodies[i].state
+        v, w, inertia = st.vel, st.angVel, st.inertia
+        e += 0.5 * st.mass * v.dot(v) + 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2
+                                               + inertia[2] * w[2] ** 2)
+    return e
+
+
+def check_energy(kinetic_J: float, work_in_J: float, floor_J: float, step: int) -> None:
+    """Energy balance of the cut: the tool's work on the coating ``work_in_J`` (∫F_x dx)
+    is stored as elastic and kinetic energy or dissipated, so the kinetic energy can never
+    exceed it; ``ENERGY_GROWTH_LIMIT`` times the work (plus ``floor_J`` for the start of
+    the stroke) is the threshold of a run that creates energy, i.e. an unstable step."""
+    if kinetic_J > ENERGY_GROWTH_LIMIT * max(work_in_J, 0.0) + floor_J:
+        from yade_scripts import bonded_material as bm
+
+        raise bm.UnstableRun(
+            f"energy growth at step {step}: kinetic energy {kinetic_J:.3e} J exceeds "
+            f"{ENERGY_GROWTH_LIMIT:g} x the tool's work on the coating ({work_in_J:.3e} J), "
+            "which no stable step can give: lower dt_safety (or tool_young_factor)")
+
+
+def check_time_step(dt_s: float, estimate_s: float, step: int) -> None:
+    """Refuse a step above the measured limit ``DT_FACTOR_LIMIT`` x sqrt(m/Σk) (``estimate_s``:
+    :func:`~yade_scripts.bonded_material.stable_time_step` over the particles, tool contacts
+    included)."""
+    if dt_s > DT_FACTOR_LIMIT * estimate_s:
+        from yade_scripts import bonded_material as bm
+
+        raise bm.UnstableRun(
+            f"time step {dt_s:.3e} s at step {step} is {dt_s / estimate_s:.3f} x the stiffness "
+            f"estimate sqrt(m/Σk) = {estimate_s:.3e} s, above the measured stable limit "
+            f"{DT_FACTOR_LIMIT:g} x (benchmarks/dem_time_step.py): lower dt_safety to at most "
+            f"{DT_SAFETY_MAX:g}")
+
+
 def run(cfg: CuttingConfig, workdir: str | Path,
-        progress: Callable[[float, str], None] | None = None) -> dict[str, object]:
-    """Cut; returns the time series, chip statistics and bookkeeping (see module doc)."""
+        progress: Callable[[float, str], None] | None = None, *,
+        checkpoint_every_s: float = 0.0, resume_from: tuple | list = (),
+        check_dt_limit: bool = True, log: Callable[[str], None] | None = None
+        ) -> dict[str, object]:
+    """Cut; returns the time series, chip statistics and bookkeeping (see module doc).
+
+    ``checkpoint_every_s`` > 0 saves the scene and the loop's state to
+    ``workdir/checkpoint`` every that many seconds of wall time (:mod:`yade_scripts.checkpoint`);
+    ``resume_from`` are folders (newest first) to resume from a checkpoint found there, which
+    must belong to ``cfg`` (another configuration's is refused).  ``check_dt_limit=False``
+    switches off the time-step limit (for the stability sweep, which looks for the
+    physical failure); the NaN, speed and energy checks stay on.
+    """
     from yade import O
 
     from geometry.tool import tool_mesh
     from yade_scripts import bonded_material as bm
+    from yade_scripts import checkpoint as ck
 
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
+    say = log or (lambda msg: None)
     t_wall = time.perf_counter()
+    if check_dt_limit and cfg.dt_safety > DT_SAFETY_MAX:
+        raise bm.UnstableRun(
+            f"CuttingConfig.dt_safety = {cfg.dt_safety:g} is above the largest safe factor "
+            f"{DT_SAFETY_MAX:g} (measured stable limit {DT_FACTOR_LIMIT:g} x sqrt(m/Σk) with the "
+            f"tool in contact, margin {DT_MARGIN:g}; benchmarks/dem_time_step.py): lower it")
     scene = build(cfg, workdir)
     ids, tool_ids, fixed = scene["ids"], scene["tool_ids"], scene["fixed"]
     layer = scene["layer"]
@@ -335,19 +444,41 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     vtk_every = (max(1, int(round(cfg.vtk_every_m / cfg.speed_m_per_s / O.dt)))
                  if cfg.vtk_every_m > 0 else 0)
     # YADE has no domain: debris thrown off by the tool flies freely.  A blow-up shows
-    # as NaN or as speeds far above the tool's, which is what is checked.
+    # as NaN, as speeds far above the tool's or as kinetic energy the tool never put in.
     box_min, box_max = layer.box_min_m - 1.0, layer.box_max_m + 1.0
     v_max_allowed = 100.0 * cfg.speed_m_per_s
-    rec = {k: [] for k in ("t_s", "travel_m", "force_x_N", "force_z_N", "tensile", "shear")}
-    frames, step = 0, 0
-    while step < n_steps:
-        k = min(every, n_steps - step)
+    mass_total = float(sum(O.bodies[i].state.mass for i in ids))
+    energy_floor_J = 0.5 * mass_total * (0.01 * cfg.speed_m_per_s) ** 2
+    st = {"rec": {k: [] for k in ("t_s", "travel_m", "force_x_N", "force_z_N", "tensile",
+                                  "shear")},
+          "frames": 0, "step": 0, "work_in_J": 0.0, "kinetic_max_J": 0.0,
+          "dt_ratio_max": O.dt / scene["dt_limit_s"], "wall_before_s": 0.0,
+          "n_steps": n_steps, "every": every, "resumed_from_step": None,
+          "checkpoints": 0}
+    found = ck.find(resume_from) if resume_from else None
+    if found is not None:
+        loaded = ck.load(found, cfg)   # refuses another configuration's checkpoint
+        st = loaded["state"]
+        if (st["n_steps"], st["every"]) != (n_steps, every):
+            raise ck.CheckpointMismatch(f"checkpoint {found}: {st['n_steps']} steps sampled every "
+                                        f"{st['every']}, this run {n_steps} / {every}")
+        bm._TRACKER = st.pop("tracker")
+        st["resumed_from_step"] = st["step"]
+        say(f"resumed from {found} at step {st['step']} of {n_steps} "
+            f"({loaded['meta']['wall_s']:.0f} s of wall time before)")
+    rec = st["rec"]
+    t_last_ck = time.perf_counter()
+    while st["step"] < n_steps:
+        k = min(every, n_steps - st["step"])
         O.run(k, True)
-        step += k
+        st["step"] += k
         f = np.zeros(3)
         for i in tool_ids:
             f += np.array(O.forces.f(i))
         counts = bm.bond_counts(cheap=True)
+        if rec["force_x_N"]:   # the tool's work on the coating, ∫F_x dx (trapezoid)
+            st["work_in_J"] += 0.5 * (rec["force_x_N"][-1] + f[0]) * (
+                cfg.speed_m_per_s * O.time - rec["travel_m"][-1])
         rec["t_s"].append(O.time)
         rec["travel_m"].append(cfg.speed_m_per_s * O.time)
         rec["force_x_N"].append(f[0])
@@ -358,21 +489,37 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             raise bm.UnstableRun(f"NaN tool force at step {O.iter}: lower dt_safety "
                                  f"(dt = {O.dt:.3e} s)")
         if len(rec["t_s"]) % 20 == 0:
-            bm.check_stable(ids, box_min, box_max, 0.0, dt_limit_s=scene["dt_limit_s"])
+            bm.check_stable(ids, box_min, box_max, 0.0)
             v_max = max(O.bodies[i].state.vel.norm() for i in ids)
             if v_max > v_max_allowed:
                 raise bm.UnstableRun(
                     f"particle speed {v_max:.3g} m/s exceeds 100 x the tool speed at step "
                     f"{O.iter}: the contact exploded; lower dt_safety (dt = {O.dt:.3e} s) or "
                     "tool_young_factor")
+            kinetic = particle_kinetic_energy_J(ids)
+            st["kinetic_max_J"] = max(st["kinetic_max_J"], kinetic)
+            check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
+            estimate = bm.stable_time_step(ids)
+            st["dt_ratio_max"] = max(st["dt_ratio_max"], O.dt / estimate)
+            if check_dt_limit:
+                check_time_step(O.dt, estimate, O.iter)
             if progress:
-                progress(step / n_steps, f"travel {rec['travel_m'][-1] * 1e6:.0f} µm")
-        if vtk_every and (step // vtk_every) > frames:
-            frames += 1
+                progress(st["step"] / n_steps, f"travel {rec['travel_m'][-1] * 1e6:.0f} µm")
+        if vtk_every and (st["step"] // vtk_every) > st["frames"]:
+            st["frames"] += 1
             shift = np.array([-cfg.speed_m_per_s * O.time, 0.0, 0.0])
-            write_frame(workdir / f"frame_{frames:03d}", ids, layer.column_id, None,
+            write_frame(workdir / f"frame_{st['frames']:03d}", ids, layer.column_id, None,
                         mesh.points_m + shift, mesh.triangles)
-    bm.check_stable(ids, box_min, box_max, 0.0, dt_limit_s=scene["dt_limit_s"])
+        if checkpoint_every_s > 0 and time.perf_counter() - t_last_ck >= checkpoint_every_s \
+                and st["step"] < n_steps:
+            st["checkpoints"] += 1
+            wall = st["wall_before_s"] + time.perf_counter() - t_wall
+            ck.save(workdir, cfg, dict(st, tracker=bm._TRACKER, wall_before_s=wall), wall)
+            say(f"checkpoint at step {st['step']} of {n_steps}")
+            t_last_ck = time.perf_counter()
+    bm.check_stable(ids, box_min, box_max, 0.0)
+    kinetic = particle_kinetic_energy_J(ids)
+    check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
     # chips: clusters of still-bonded particles not connected to the fixed base
     index = {b: k for k, b in enumerate(ids)}
     intact = bm.bond_pairs()
@@ -391,7 +538,12 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         "bonds_created": scene["bond_stats"]["bonds"], "bonds_intact_end": len(intact),
         "bonds_per_particle": scene["bond_stats"]["bonds_per_particle"],
         "cross_column_pairs": scene["cross_column_pairs"], "dt_s": O.dt, "steps": O.iter,
-        "first_contact_travel_m": gap, "engine_wall_s": time.perf_counter() - t_wall,
+        "dt_limit_s": scene["dt_limit_s"], "dt_ratio_max": st["dt_ratio_max"],
+        "work_in_J": st["work_in_J"], "kinetic_end_J": kinetic,
+        "kinetic_max_J": max(st["kinetic_max_J"], kinetic),
+        "first_contact_travel_m": gap,
+        "engine_wall_s": st["wall_before_s"] + time.perf_counter() - t_wall,
+        "resumed_from_step": st["resumed_from_step"], "checkpoints": st["checkpoints"],
         "material": scene["material"],
     })
     return out

@@ -1,0 +1,105 @@
+"""Ensembles of packings: a reduced model against its reference, judged by the scatter.
+
+A chaotic result (chip formation in a bonded-particle cut) moves by tens of per cent
+between two packings of the same material, so one run per model cannot tell a bias
+from scatter.  Each model (``variant``) runs on several packings; per quantity this
+module gives the mean, the sample standard deviation and the standard error, and the
+acceptance rule of the cutting issue: a variant is accepted where its mean lies within
+the reference's scatter (one sample standard deviation of the reference runs) or within
+``tolerance`` (a fraction) of the reference mean, whichever is larger.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Mapping, Sequence
+
+Quantity = Callable[[dict], float]
+
+
+def mean_sd(values: Sequence[float]) -> tuple[float, float, int]:
+    """Mean, sample standard deviation (ddof 1; 0 for one value) and count of the finite values."""
+    v = [float(x) for x in values if x is not None and math.isfinite(float(x))]
+    if not v:
+        return math.nan, math.nan, 0
+    m = sum(v) / len(v)
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
+    return m, sd, len(v)
+
+
+def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[str, Quantity],
+                      reference: str, tolerance: float = 0.10) -> list[dict]:
+    """Per variant (in the order of ``groups``): per quantity the mean, sd and n over its runs'
+    metrics, the change of the mean against the reference's mean (a fraction), the allowed
+    band max(sd_ref, tolerance |mean_ref|) and whether the mean lies in it.
+
+    ``groups`` maps a variant name to the metrics of its runs (one dict per packing);
+    a quantity that a run lacks or that is not finite is left out of that run's count.
+    """
+    if reference not in groups:
+        raise KeyError(f"compare_ensembles: reference {reference!r} not among {list(groups)}")
+    if not 0.0 <= tolerance < 1.0:
+        raise ValueError(f"compare_ensembles: tolerance {tolerance!r} must lie in [0, 1)")
+
+    def stats(runs, q):
+        vals = []
+        for m in runs:
+            try:
+                vals.append(float(q(m)))
+            except (KeyError, TypeError, ValueError):
+                continue
+        return mean_sd(vals)
+
+    ref = {name: stats(groups[reference], q) for name, q in quantities.items()}
+    rows = []
+    for variant, runs in groups.items():
+        row = {"variant": variant, "runs": len(runs), "quantities": {}}
+        for name, q in quantities.items():
+            m, sd, n = stats(runs, q)
+            rm, rsd, rn = ref[name]
+            band = max(rsd, tolerance * abs(rm)) if rn else math.nan
+            change = (m - rm) / abs(rm) if rn and rm != 0 and n else math.nan
+            row["quantities"][name] = {
+                "mean": m, "sd": sd, "n": n, "se": sd / math.sqrt(n) if n else math.nan,
+                "change": change, "band": band,
+                "accepted": bool(n and rn and abs(m - rm) <= band)}
+        row["accepted"] = all(v["accepted"] for v in row["quantities"].values())
+        rows.append(row)
+    return rows
+
+
+def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str, caption: str,
+                   reference: str) -> None:
+    """Mean wall time of a variant's runs against the change of its mean (%), with error bars
+    of one standard deviation of the variant's runs relative to the reference mean; the grey
+    band is the acceptance band of the first quantity."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(rows[0]["quantities"])
+    ref = next(r for r in rows if r["variant"] == reference)
+    fig, ax = plt.subplots(figsize=(6.6, 4.3))
+    for k, q in enumerate(names):
+        rq = ref["quantities"][q]
+        for r in rows:
+            v = r["quantities"][q]
+            if not v["n"] or not math.isfinite(v["change"]):
+                continue
+            err = 100 * v["sd"] / abs(rq["mean"]) if rq["mean"] else 0.0
+            ax.errorbar([walls[r["variant"]]], [100 * v["change"]], yerr=[err], fmt="osD^v"[k % 5],
+                        color=f"C{k}", capsize=3, label=q if r is rows[0] else None)
+            if k == 0:
+                ax.annotate(r["variant"], (walls[r["variant"]], 100 * v["change"]),
+                            xytext=(4, 4), textcoords="offset points", fontsize=8)
+    rq = ref["quantities"][names[0]]
+    if rq["n"] and rq["mean"]:
+        b = 100 * rq["band"] / abs(rq["mean"])
+        ax.axhspan(-b, b, color="0.85", zorder=0, label=f"acceptance band ({names[0]})")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("mean wall time of a run (s)")
+    ax.set_ylabel(f"change of the mean against '{reference}' (%)")
+    ax.legend(fontsize=7)
+    page.figure(fig, slug, caption)
+    plt.close(fig)
