@@ -110,37 +110,49 @@ def main() -> None:
 
 
 def plot(path: Path, sweep: list[dict], forces: list[dict]) -> None:
+    """Broken bonds and peak F_x against the factor (failures marked), and the packings'
+    peak F_x and broken bonds at the factors of the force comparison."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     for k, tf in enumerate(sorted({r["tool_young_factor"] for r in sweep})):
         rows = [r for r in sweep if r["tool_young_factor"] == tf]
         ok = [r for r in rows if r["status"] == "ok"]
-        bad = [r for r in rows if r["status"] != "ok"]
-        a1.plot([r["dt_safety"] for r in ok], [r["kinetic_max_J"] / max(r["work_in_J"], 1e-30)
-                                               for r in ok], "o-", color=f"C{k}",
-                label=f"tool x{tf:g}: stable")
-        for r in bad:
-            a1.axvline(r["dt_safety"], color=f"C{k}", ls="--", lw=0.8)
-            a1.text(r["dt_safety"], 0.05 + 0.1 * k, r["status"], color=f"C{k}", fontsize=7,
-                    rotation=90, transform=a1.get_xaxis_transform())
-    a1.set_xlabel("dt_safety (dt / sqrt(m/Σk))")
-    a1.set_ylabel("max kinetic energy / tool work")
-    a1.legend(fontsize=7)
+        for ax, key in zip(axes[:2], ("broken", "peak_force_x_N")):
+            ax.plot([r["dt_safety"] for r in ok], [r[key] for r in ok], "o-", color=f"C{k}",
+                    label=f"tool x{tf:g}")
+            for r in rows:
+                if r["status"] != "ok":
+                    ax.axvline(r["dt_safety"], color=f"C{k}", ls="--", lw=0.8)
+                    ax.text(r["dt_safety"], 0.05 + 0.12 * k, f"{r['status']} (x{tf:g})",
+                            color=f"C{k}", fontsize=7, rotation=90,
+                            transform=ax.get_xaxis_transform())
+    axes[0].set_ylabel("broken bonds at the end")
+    axes[1].set_ylabel("peak F_x (N)")
+    for ax in axes[:2]:
+        ax.set_xlabel("dt_safety (dt / sqrt(m/Σk)); dashed: the run blew up")
+        ax.legend(fontsize=7)
     keys = sorted({(r["dt_safety"], r["tool_young_factor"]) for r in forces})
+    if not keys:
+        axes[2].set_visible(False)
+    a2, a3 = axes[2], axes[2].twinx()
+    a3.set_visible(bool(keys))
     for k, (f, tf) in enumerate(keys):
-        vals = [r["mean_force_x_N"] for r in forces if (r["dt_safety"], r["tool_young_factor"])
-                == (f, tf) and r["status"] == "ok"]
-        if vals:
-            a2.errorbar([k], [np.mean(vals)], yerr=[np.std(vals, ddof=1) if len(vals) > 1 else 0],
-                        fmt="o", capsize=4, color="k")
-            a2.plot([k] * len(vals), vals, "x", color="0.5")
+        sel = [r for r in forces if (r["dt_safety"], r["tool_young_factor"]) == (f, tf)
+               and r["status"] == "ok"]
+        for ax, key, col, dx in ((a2, "peak_force_x_N", "C0", -0.1), (a3, "broken", "C3", 0.1)):
+            vals = [r[key] for r in sel]
+            if vals:
+                ax.errorbar([k + dx], [np.mean(vals)], capsize=4, color=col, fmt="o",
+                            yerr=[np.std(vals, ddof=1) if len(vals) > 1 else 0])
+                ax.plot([k + dx] * len(vals), vals, "x", color="0.5")
     a2.set_xticks(range(len(keys)), [f"dt x{f:g}\ntool x{tf:g}" for f, tf in keys], fontsize=7)
-    a2.set_ylabel("mean F_x (N), packings ± sd")
+    a2.set_ylabel("peak F_x (N), packings ± sd", color="C0")
+    a3.set_ylabel("broken bonds, packings ± sd", color="C3")
     fig.tight_layout()
     fig.savefig(path.with_suffix(".png"), dpi=120)
     plt.close(fig)

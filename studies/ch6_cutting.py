@@ -34,9 +34,11 @@ from yade_scripts.cutting import CuttingConfig
 
 @dataclass(frozen=True)
 class CuttingStudyConfig(Config):
-    # no density scaling in the full study: ch6-fidelity measured x10 changing the mean
-    # cutting force by +270 % on a one-column slab (chip inertia matters at 2-8 m/s)
-    scene: CuttingConfig = param(CuttingConfig(mass_scale=1.0))
+    # The production fidelity: one row of 8 columns between frictionless walls (mirror
+    # planes: the inside of a wide cut), the calibrated material, no density scaling, the
+    # measured step (DT_SAFETY_MAX).  ch6-fidelity compares it with the full 8 x 6 model over
+    # packings; until that reference ensemble has run, it is the candidate (see the page).
+    scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
                                         doc="depths of the depth series", gt=0.0)
     depth_series_speed_m_per_s: float = param(2.0, unit="m/s", doc="speed of the depth series",
@@ -48,7 +50,7 @@ class CuttingStudyConfig(Config):
     hardness_Pa: float = param(3.3e9, unit="Pa", doc="hardness H for d_c", gt=0.0)
     toughness_Pa_sqrt_m: float = param(2.05e6, unit="Pa m^0.5", doc="K_c for d_c", gt=0.0)
     young_Pa: float = param(40e9, unit="Pa", doc="coating Young's modulus for d_c", gt=0.0)
-    scatter_packings: tuple[int, ...] = param((), doc="further packing seeds run at the point "
+    scatter_packings: tuple[int, ...] = param((1, 2), doc="further packing seeds run at the point "
                                               "the depth and speed series share (25 µm, 2 m/s), "
                                               "for the scatter that the speed and depth effects "
                                               "are judged by", ge=0)
@@ -150,6 +152,10 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     scene = cfg.scene
     d_c = float(griffith_critical_depth(cfg.young_Pa, cfg.hardness_Pa, cfg.toughness_Pa_sqrt_m))
     width = scene.ny * scene.column_width_m
+    if scene.ny == 1 and scene.side_walls and scene.nx >= 8 and scene.mass_scale == 1.0:
+        page.note("Reduced model: one row of columns between frictionless walls (mirror planes), "
+                  "the production candidate; its equality with the full 8 x 6 model is judged by "
+                  "the packing ensembles of ch6-fidelity (see its page), not assumed.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

@@ -82,7 +82,8 @@ def test_ch6_quick_single_run(tmp_path):
     from tbcrun import run_study
 
     cfg = STUDY.config(quick=True, data={"depths_m": [15e-6], "speeds_m_per_s": [2.0],
-                                         "scene": {"travel_m": 25e-6}})
+                                         "scene": {"travel_m": 25e-6}, "scatter_packings": []})
+    assert cfg.scene.side_walls and cfg.scene.params == "tbc"   # the production model, small
     out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
                     executor="inline", stream=io.StringIO())
     assert [o.status for o in out] == ["done"]
@@ -267,9 +268,11 @@ def test_killed_study_resumes_when_started_again(tmp_path):
     from tbcrun import run_study
 
     repo = Path(__file__).resolve().parents[1]
-    over = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scene": {"travel_m": 20e-6}}
+    over = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scene": {"travel_m": 20e-6},
+            "scatter_packings": []}
     args = [sys.executable, "-m", "tbcrun", "run", "ch6", "--quick", "--workers", "1",
             "--set", "depths_m=[15e-6]", "--set", "speeds_m_per_s=[2.0]",
+            "--set", "scatter_packings=[]",
             "--set", "scene.travel_m=20e-6",
             "--results", str(tmp_path / "r"), "--reports", str(tmp_path / "p")]
     env = dict(os.environ, TBC_CHECKPOINT_EVERY_S="1", OMP_NUM_THREADS="1")

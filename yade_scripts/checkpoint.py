@@ -43,6 +43,7 @@ DIRNAME = "checkpoint"
 SCENE, STATE, META = "scene.yade.gz", "state.pkl", "meta.json"
 ENV_EVERY = "TBC_CHECKPOINT_EVERY_S"
 DEFAULT_EVERY_S = 300.0
+FORMAT = 1   # raise when the layout of meta.json or of a scene's state changes
 
 
 class CheckpointMismatch(RuntimeError):
@@ -93,7 +94,8 @@ def save(directory: str | Path, cfg, state: dict[str, Any], wall_s: float) -> Pa
     O.save(str(new / SCENE), True)
     with open(new / STATE, "wb") as fh:
         pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
-    meta = {"identity": identity(cfg), "iteration": int(O.iter), "time_s": float(O.time),
+    meta = {"format": FORMAT, "identity": identity(cfg), "iteration": int(O.iter),
+            "time_s": float(O.time),
             "wall_s": float(wall_s), "yade_version": str(yade.config.version),
             "threads": int(O.numThreads), "save_s": time.perf_counter() - t0,
             "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
@@ -138,6 +140,10 @@ def load(path: str | Path, cfg) -> dict[str, Any]:
     path = Path(path)
     meta = read_meta(path)
     mine = identity(cfg)
+    if meta.get("format") != FORMAT:
+        raise CheckpointMismatch(f"checkpoint {path} has format {meta.get('format')}, this code "
+                                 f"reads format {FORMAT}: written by another version; move it "
+                                 "away to start this run from the beginning")
     if meta.get("identity") != mine:
         raise CheckpointMismatch(
             f"checkpoint {path} belongs to configuration {meta.get('identity')}, this run is "

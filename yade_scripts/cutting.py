@@ -52,7 +52,14 @@ INTERFACES = ("none", "weak", "full")
 # largest multiple of the estimate sqrt(m/Σk) of bonded_material.stable_time_step (over
 # the particles, tool contacts included) at which the cut ran stable; the next factor of
 # the sweep failed by energy growth.  benchmarks/results/dem_time_step-*.json.
-DT_FACTOR_LIMIT = 2.4       # stable at 2.4, energy growth at 2.8 (tool x1 and x10)
+# Measured 2026-12-18 (Intel Xeon VM, dem_time_step-20261218T143543Z.json), tool x1 and x10
+# alike: stable up to 2.4, energy growth at 2.8 within 281 steps, before the tool touches
+# (the bonded material itself: the bond moments' rotational stiffness is not in the
+# estimate).  At 2.4 the run already breaks 35 % more bonds than at 0.3-2.0 (1600 against
+# 1200 +- 50): the edge of stability.  The margin of 2 puts the step where peak F_x and the
+# broken bonds match those at 0.3 within the sweep's scatter.  The tool's contacts never
+# lower the estimate (the particle with the smallest step is never one the tool touches).
+DT_FACTOR_LIMIT = 2.4
 DT_MARGIN = 2.0             # safety margin below the measured limit
 DT_SAFETY_MAX = DT_FACTOR_LIMIT / DT_MARGIN   # the largest dt_safety a run accepts
 ENERGY_GROWTH_LIMIT = 1.5   # kinetic energy above this x the tool's work: a blow-up
