@@ -135,7 +135,10 @@ def plot(path: Path, sweep: list[dict], forces: list[dict]) -> None:
     axes[1].set_ylabel("peak F_x (N)")
     for ax in axes[:2]:
         ax.set_xlabel("dt_safety (dt / sqrt(m/Σk)); dashed: the run blew up")
-        ax.legend(fontsize=7)
+        if sweep:
+            ax.legend(fontsize=7)
+        else:
+            ax.set_visible(False)
     keys = sorted({(r["dt_safety"], r["tool_young_factor"]) for r in forces})
     if not keys:
         axes[2].set_visible(False)

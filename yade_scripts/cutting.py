@@ -96,7 +96,10 @@ class CuttingConfig(ColumnarScene, Config):
     tool_young_factor: float = param(10.0, doc="tool contact modulus / coating's", gt=0.0)
     tool_friction: float = param(0.2, doc="tool-coating Coulomb friction", ge=0.0, le=2.0)
     # numerics and output
-    dt_safety: float = param(0.3, doc="time step / stiffness estimate sqrt(m/Σk); runs refuse "
+    # 1.2 = DT_SAFETY_MAX: over 3 packings it gave peak F_x 0.202 +- 0.047 N and 1072 +- 149
+    # broken bonds against 0.213 +- 0.042 N and 1053 +- 226 at the old 0.3, in a quarter of
+    # the steps (benchmarks/results/dem_time_step-20261218T150028Z.json)
+    dt_safety: float = param(1.2, doc="time step / stiffness estimate sqrt(m/Σk); runs refuse "
                              "more than DT_SAFETY_MAX (measured)", gt=0.0, le=3.0)
     samples_per_m: float = param(2e6, unit="1/m", doc="force samples per metre of travel",
                                  gt=0.0)
