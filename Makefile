@@ -14,7 +14,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -26,6 +26,7 @@ help:
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
 	@echo "  make ch5-convergence – ch5 plus its grid-convergence set (three depths at dx 5/2.5/1.25 um; reuses ch5's runs)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
+	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
 	@echo "  make ch8      – fracture mechanism map for grinding (SPEC §7)"
@@ -94,11 +95,11 @@ ch3: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS)
 
 # ch3 with its grid-convergence set: the normal impact at every V_z of the design at dx 5, 2.5, 1.25
-# and 0.625 um (ratio 2, the same window after contact); GCI table and speed-accuracy chart on the
-# ch3 page (reuses ch3's runs; resumable)
+# and 0.625 um (ratio 2, the same window after contact), and the 200 m/s impact with a 300 ns window at
+# the same dx; GCI table and speed-accuracy chart on the ch3 page (reuses ch3's runs; resumable)
 ch3-convergence: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
-	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]'
+	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9'
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)
@@ -120,6 +121,11 @@ ch5-convergence: setup
 
 calibrate: setup
 	cd $(ROOT) && $(PY) -m calibration run --workers $(WORKERS)
+
+# notched bend at 60/120/240 um and E, nu, UCS, T at 60/120/240 um on 3 packings (issue #23);
+# resumes from results/calibration-size/; `python -m calibration size --estimate` prices it first
+calibrate-size: setup
+	cd $(ROOT) && $(PY) -m calibration size --workers $(WORKERS)
 
 ch6: setup
 	$(STUDY_RUN) ch6 --workers $(WORKERS)

@@ -24,6 +24,41 @@ the layer does not change the denominator) 0.37 / 0.33 / 0.33 / 0.33 (−10 %), 
 10 % to the damaged share, and it takes two thirds of the sphere's rebound speed (whose energy
 is under 0.7 % of KE0 either way). The layer converges from 250 µm. The layers take 3.4 /
 4.0 / 4.2 % of the sphere's kinetic energy; the energy balance closes to 3.5e-5.
+
+Grid convergence (issue 24; ``make ch3-convergence``: the normal impact at V_z 100 / 200 / 259.8 /
+300 m/s at dx 5 / 2.5 / 1.25 / 0.625 µm, the same 120 ns window after the nominal contact, the
+sphere one dx above the surface at the start; measured 2026-12-18 on the 2-core Intel Xeon VM with
+1 worker and 1 thread while other jobs shared the machine: 29 runs in 47 min 40 s, the dx 0.625 µm
+runs 8.0-10.2 min each, dx 1.25 µm about 1 min, 2.5 µm 7 s). Crater depth at dx 2.5 / 1.25 /
+0.625 µm and Roache's three-grid result: 100 m/s 1.85 / 1.71 / 1.52 µm, divergent (p = -0.36);
+200 m/s 4.97 / 6.24 / 6.96 µm, p = 0.83, Richardson 7.88 µm, GCI of the finest 16.6 %; 259.8 m/s
+7.72 / 7.52 / 10.49 µm, oscillatory; 300 m/s 9.22 / 10.87 / 11.95 µm, p = 0.61, Richardson
+14.0 µm, GCI 21.5 %. The crater area behaves alike (200 m/s: p = 1.04, GCI 9.1 %). The 5 %
+goal is not reached, and dx 5 µm lies outside the asymptotic range everywhere. Why:
+
+* Not a single-particle artefact: ``crater_depth_smoothed_m`` (the top row's profile averaged
+  over a fixed 5 µm, see :func:`sph_scenes.impact.crater`) moves the same way at 200 / 259.8 / 300
+  m/s (GCI 5.0 %, oscillatory, 21.2 %); it converges at 100 m/s (p = 1.95, GCI 1.2 %).  It is
+  kept beside the old depth, as ``crater_area_fixed_m2`` (threshold 0.1 µm, not dx/4) beside
+  ``crater_area_m2``: defined by fixed lengths, they are the better measures, not the cure.
+* The event is not over at the end of the window at the fine dx: the sphere still moves down at
+  14.5 / 36.3 / 44.2 m/s at dx 0.625 µm (200 / 259.8 / 300 m/s), while at 100 m/s it has rebounded
+  at every dx, and only there does the crater converge.
+* What stops the sphere depends on h: the whole JH-2 layer under it is fully damaged (D = 1 down
+  to 25 µm), and the Monaghan artificial viscosity, whose stress is proportional to alpha h,
+  resists the flow of that comminuted layer.  At dx 2.5 µm, alpha 0.5 / 1 / 2 gives a depth of
+  6.92 / 4.97 / 4.15 µm (the AV check on the page): halving alpha at dx 2.5 µm does what dividing
+  dx by 4 does at alpha 1 (6.96 µm at 0.625 µm).  The crater can
+  then converge at first order at best, slowly, and with the window cutting a still-moving event.
+  A converged crater needs an AV switch that removes the viscosity away from shocks (Balsara;
+  Cullen & Dehnen), a solver change not made here, or a much finer dx.
+* The fully damaged share of the JH-2 layer falls with dx (0.44 / 0.37 / 0.30 / 0.24 at 200 m/s):
+  JH-2 damage has no length scale and localises as dx falls.
+
+The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
+thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
+within minutes); no dx within the budget meets the goal, and the depth-against-V_z fit is not
+redone on extrapolated values because the depths have none (the page says so).
 """
 from __future__ import annotations
 
@@ -54,6 +89,12 @@ class ImpactStudyConfig(Config):
                                                      doc="V_z of the resolution series (normal incidence; "
                                                          "make ch3-convergence: every V_z of the design)", gt=0.0)
     gci_goal: float = param(0.05, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
+    window_check_s: float = param(0.0, unit="s", doc="a longer window after contact for the 200 m/s normal impact "
+                                                     "at every dx of the resolution series (0: none; make "
+                                                     "ch3-convergence: 300 ns)", ge=0.0)
+    av_check_alphas: tuple[float, ...] = param((0.5, 2.0), doc="artificial-viscosity alphas of the AV check (the "
+                                                               "normal 200 m/s impact at the main dx; empty: none)",
+                                               gt=0.0)
     ref3d: bool = param(True, doc="run the 2D-against-3D pair")
     ref3d_width_m: float = param(200e-6, unit="m", doc="block width of the 2D/3D pair", gt=0.0)
     ref3d_depth_m: float = param(75e-6, unit="m", doc="block depth of the 2D/3D pair", gt=0.0)
@@ -109,6 +150,16 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
                                     vx_m_per_s=0.0, vz_m_per_s=cfg.hertz_speed_m_per_s,
                                     gap_m=0.05 * cfg.hertz_dx_m, t_contact_window_s=200e-9,
                                     record_every=4, frames=3), cost=5.0))
+    if cfg.window_check_s > 0:
+        for dx in cfg.resolution_dx_m:
+            runs.append(RunSpec(_window_name(cfg, dx), replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=200.0,
+                                                              frames=0, t_contact_window_s=cfg.window_check_s),
+                                cost=resolution_cost(cfg.scene.dx_m, dx) * cfg.window_check_s
+                                / cfg.scene.t_contact_window_s))
+    for alpha in cfg.av_check_alphas:
+        if not math.isclose(alpha, cfg.scene.av_alpha):
+            runs.append(RunSpec(f"av{alpha:g}-v200", replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=200.0, frames=0,
+                                                             av_alpha=alpha)))
     for L in cfg.boundary_check_layers_m:
         runs.append(RunSpec(_layer_name(cfg, L),
                             replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=cfg.boundary_check_speed_m_per_s, frames=0,
@@ -119,6 +170,10 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
 
 def _res_name(vz: float, dx: float) -> str:
     return f"res-v{vz:g}-dx{dx * 1e6:g}um"
+
+
+def _window_name(cfg: ImpactStudyConfig, dx: float) -> str:
+    return f"win{cfg.window_check_s * 1e9:g}ns-v200-dx{dx * 1e6:g}um"
 
 
 def _layer_name(cfg: ImpactStudyConfig, L: float) -> str:
@@ -157,7 +212,7 @@ def fit_line(x, y):
 def _groups(outcomes):
     layer = [o for o in outcomes if "-layer" in o.spec.name]
     main = [o for o in outcomes if o.spec.name.startswith(("v", "vz")) and "-layer" not in o.spec.name]
-    res = [o for o in outcomes if o.spec.name.startswith("res-")]
+    res = [o for o in outcomes if o.spec.name.startswith(("res-", "win"))]
     ref = {o.spec.config.dim: o for o in outcomes if o.spec.name.startswith("ref")}
     hz = [o for o in outcomes if o.spec.name.startswith("hertz")]
     return main, res, ref, hz, layer
@@ -299,6 +354,9 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
                      ref_h["contact_time_s"] * 1e9],
                     ["peak overlap (µm)", o.metrics["peak_penetration_m"] * 1e6, ref_h["max_overlap_m"] * 1e6],
                     ["rebound speed / impact speed", o.metrics["rebound_vz_m_per_s"] / o.metrics["vz_m_per_s"], 1.0]])
+    av = [o for o in outcomes if o.spec.name.startswith("av")]
+    if av:
+        metrics["av_check"] = _av_report(cfg, main, av, page)
     if layer:
         metrics["boundary_check"] = _boundary_report(cfg, main, layer, page)
     page.metrics.update(metrics)
@@ -317,11 +375,14 @@ def _resolution_series(cfg: ImpactStudyConfig, main, res) -> dict:
     """Per V_z of the resolution series: its runs at every dx, the matrix run at the main dx included."""
     series = {}
     for vz in cfg.resolution_vz_m_per_s:
-        runs = [o for o in res if math.isclose(o.spec.config.vz_m_per_s, vz)]
+        runs = [o for o in res if o.spec.name.startswith("res-") and math.isclose(o.spec.config.vz_m_per_s, vz)]
         runs += [o for o in main if o.spec.config.vx_m_per_s == 0.0 and math.isclose(o.spec.config.vz_m_per_s, vz)
                  and math.isclose(o.spec.config.dx_m, cfg.scene.dx_m)][:1]
         if runs:
             series[f"V_z {vz:g} m/s"] = runs
+    win = [o for o in res if o.spec.name.startswith("win")]
+    if win:
+        series[f"V_z 200 m/s, window {cfg.window_check_s * 1e9:g} ns"] = win
     return series
 
 
@@ -338,7 +399,9 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
               "Richardson value and Roache's GCI of the finest run (safety factor 1.25) from the three finest "
               "runs; with four or more runs also the next coarser triple's order and a least-squares fit over all "
               "(Eça & Hoekstra 2014). A sequence that oscillates or diverges has no order or Richardson value and "
-              f"says so in the last column. Goal: GCI of the finest run below {100 * cfg.gci_goal:g} %.")
+              f"says so in the last column. Goal: GCI of the finest run below {100 * cfg.gci_goal:g} %."
+              + (f" The last series repeats 200 m/s with a {cfg.window_check_s * 1e9:g} ns window, to see whether the "
+                 "crater converges once the sphere has stopped." if cfg.window_check_s > 0 else ""))
     convergence_table(page, recs, "Grid convergence per V_z (values in the quantity's unit)", "grid_convergence.csv")
     convergence_chart(page, recs, "speed_accuracy",
                       "Error against the Richardson value of the three finest runs (else against the finest run, "
@@ -358,7 +421,34 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
         out["depth_vs_vz_extrapolated"] = dict(intercept_m=a, slope_s=b, r2=r2, n=len(ok))
         page.text(f"Richardson-extrapolated crater depth against V_z (normal incidence, {len(ok)} speeds): "
                   f"{a * 1e6:.2f} µm + {b * 1e9:.3f} nm/(m/s) V_z, R² = {r2:.3f}.")
+    elif depth:
+        bad = ", ".join(f"{r['case']} ({r['three_grid']['kind'] if r['three_grid'] else 'fewer than 3 runs'})"
+                        for r in depth if r not in ok)
+        page.text(f"The depth-against-V_z fit is not redone on extrapolated depths: no Richardson value at {bad}; "
+                  "the fit above stays on the production runs.")
     return out
+
+
+_AV_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"),
+            ("crater_depth_smoothed_m", "crater depth, smoothed", 1e6, "µm"),
+            ("crater_area_m2", "crater area", 1e12, "µm²"), ("rebound_vz_m_per_s", "V_z at the end", 1.0, "m/s"))
+
+
+def _av_report(cfg: ImpactStudyConfig, main, av, page) -> dict:
+    """The normal 200 m/s impact at the main dx with other artificial-viscosity alphas: the AV stress
+    (∝ alpha rho c h |div v|) resists the flow of the fully damaged JH-2 layer, so a crater that
+    depends on alpha at fixed dx depends on h for the same reason (the resolution series)."""
+    ref = [o for o in main if o.spec.name == "v200-a0"]
+    runs = sorted(ref + av, key=lambda o: o.spec.config.av_alpha)
+    page.heading("Artificial-viscosity check")
+    page.text("The normal 200 m/s impact at the main dx with the Monaghan viscosity's alpha changed (beta kept at "
+              f"{cfg.scene.av_beta:g}): its stress is proportional to alpha h, so at a fixed alpha it falls with "
+              "dx, and a crater that moves with alpha at a fixed dx moves with dx for the same reason.")
+    page.table(f"AV check (dx {cfg.scene.dx_m * 1e6:g} µm)", ["run", "alpha"] + [f"{t} ({u})" for _, t, _, u in _AV_KEYS]
+               + ["wall (s)"],
+               [[o.spec.name, o.spec.config.av_alpha] + [o.metrics.get(k, 0.0) * f for k, _, f, _ in _AV_KEYS]
+                + [o.metrics["engine_wall_s"]] for o in runs], csv_name="av_check.csv")
+    return {f"{o.spec.config.av_alpha:g}": {k: o.metrics.get(k) for k, *_ in _AV_KEYS} for o in runs}
 
 
 _BOUNDARY_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"), ("crater_width_m", "crater width", 1e6, "µm"),
@@ -413,6 +503,6 @@ STUDY = Study(
                      "t_contact_window_s": 100e-9},
            "resolution_dx_m": (10e-6, 5e-6, 2.5e-6),
            "ref3d_width_m": 120e-6, "ref3d_depth_m": 45e-6, "ref3d_dx_m": 7.5e-6,
-           "hertz_dx_m": 7.5e-6, "boundary_check_layers_m": (100e-6,)},
+           "hertz_dx_m": 7.5e-6, "boundary_check_layers_m": (100e-6,), "av_check_alphas": ()},
     description=__doc__,
 )
