@@ -50,7 +50,9 @@ class CuttingStudyConfig(Config):
     hardness_Pa: float = param(3.3e9, unit="Pa", doc="hardness H for d_c", gt=0.0)
     toughness_Pa_sqrt_m: float = param(2.05e6, unit="Pa m^0.5", doc="K_c for d_c", gt=0.0)
     young_Pa: float = param(40e9, unit="Pa", doc="coating Young's modulus for d_c", gt=0.0)
-    scatter_packings: tuple[int, ...] = param((1, 2), doc="further packing seeds run at the point "
+    # seed 2 does not pack at the solid fraction 0.55 (column (7, 0): overlap 0.0052 of R
+    # against the packer's 0.005), so the scatter runs take seeds 1 and 3
+    scatter_packings: tuple[int, ...] = param((1, 3), doc="further packing seeds run at the point "
                                               "the depth and speed series share (25 µm, 2 m/s), "
                                               "for the scatter that the speed and depth effects "
                                               "are judged by", ge=0)

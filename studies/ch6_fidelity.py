@@ -46,7 +46,9 @@ class FidelityConfig(Config):
     fidelities: tuple[str, ...] = param(("reference", "slab", "slab-walls", "slab-walls-mass10",
                                          "slab-walls-mass100"),
                                         doc="fidelities to run; 'reference' must be one")
-    packings: tuple[int, ...] = param((0, 1, 2), doc="packing seeds of every fidelity (>= 3 "
+    # seed 2 is left out: its column (7, 0) does not pack at the solid fraction 0.55 (largest
+    # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)
+    packings: tuple[int, ...] = param((0, 1, 3), doc="packing seeds of every fidelity (>= 3 "
                                       "for a standard deviation worth the name)")
     tolerance: float = param(0.10, doc="accepted change of a mean against the reference's, "
                              "where the reference's scatter is smaller", ge=0.0, lt=1.0)

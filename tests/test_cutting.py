@@ -108,8 +108,8 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert run_cost(walls, ref) == pytest.approx(1 / 6 / 10 ** 0.5)
     assert run_cost(variant(ref, "coarse"), ref) == pytest.approx(1.5 ** -4)
     specs = STUDY.design(FidelityConfig())
-    assert [s.name for s in specs][:3] == ["reference-p0", "reference-p1", "reference-p2"]
-    assert len({s.run_id for s in specs}) == 15 and {s.config.packing_seed for s in specs} == {0, 1, 2}
+    assert [s.name for s in specs][:3] == ["reference-p0", "reference-p1", "reference-p3"]
+    assert len({s.run_id for s in specs}) == 15 and {s.config.packing_seed for s in specs} == {0, 1, 3}
     m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0, "broken_tensile": 30,
                     "chips": {"removed_mass_kg": 1e-9}}, ref)
     assert m["mean_force_x_N_per_m"] == pytest.approx(3.0 / 300e-6)
