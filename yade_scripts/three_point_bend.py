@@ -64,6 +64,10 @@ class BendConfig(Config):
     stop_drop: float = param(0.5, doc="stop when P < stop_drop P_max after the peak",
                              gt=0.0, lt=1.0)
     max_deflection_ratio: float = param(0.02, doc="stop at deflection / W", gt=0.0, le=0.5)
+    whole_tail: bool = param(False, record_default=False, doc="end only when P < stop_drop "
+                             "P_max beyond 1.5 x the peak deflection (or at max_deflection_ratio):"
+                             " the whole softening tail, for the RILEM work of fracture; False: "
+                             "also at P < 0.8 P_max beyond 2.5 x the peak deflection")
     smooth: int = param(40, doc="records in the running mean of the load (10 % of the "
                         "time to the expected peak)", ge=1)
     damping: float = param(0.7, doc="local damping in the bend test (quasi-static: the "
@@ -221,7 +225,7 @@ def run(cfg: BendConfig, progress=None) -> dict[str, object]:
         d_now, d_pk = hist["deflection_m"][-1], hist["deflection_m"][peak_i]
         if (peak > 0 and len(hist["t_s"]) - 1 > peak_i and bc["tensile"] + bc["shear"] > 0
                 and ((load < cfg.stop_drop * peak and d_now > 1.5 * d_pk)
-                     or (load < 0.8 * peak and d_now > 2.5 * d_pk))):
+                     or (not cfg.whole_tail and load < 0.8 * peak and d_now > 2.5 * d_pk))):
             break
         if progress is not None:
             progress(min(1.0, steps / max_steps), f"bend step {O.iter}")
