@@ -24,6 +24,30 @@ whichever is larger (:func:`studies._ensembles.compare_ensembles`).  Forces, bro
 and removed mass are compared per unit width of the cut (the slab is a sixth as wide).
 The chart of wall time against the change of the mean is what the production
 fidelity of ``make ch6`` is chosen from.
+
+Measured (2026-12-18, Intel Xeon VM shared with other jobs, load 3-5; calibrated material,
+8 x 1 columns between walls, 25 µm at 2 m/s, 50 µm past contact, dt 1.2 sqrt(m/Σk),
+packings 0, 1, 3; judged against the walled slab without scaling):
+
+=====================  ==================  ==================  ==================
+per unit width         slab-walls          mass x10            mass x100
+=====================  ==================  ==================  ==================
+peak F_x (N/m)         5,222 ± 3,300       7,393 (+42 %)       16,350 (+213 %)
+mean F_z (N/m)         158 ± 229           543 (+243 %)        531 (+236 %)
+tensile breaks (1/m)   3.9e7 ± 2.4e7       7.1e7 (+82 %)       1.6e8 (+307 %)
+shear breaks (1/m)     1.2e7 ± 0.6e7       2.2e7 (+83 %)       4.5e7 (+284 %)
+removed mass (kg/m)    1.70e-4 ± 0.13e-4   +3 %                +5 %
+mean wall of a run     1,500 s             385 s               92 s
+=====================  ==================  ==================  ==================
+
+Density scaling is refused: x10 moves four of the eight quantities out of the walled
+slab's band, x100 six (the chips' inertia x N holds them to the coating, so more bonds
+break and the tool pushes harder), although the removed mass barely changes.  The
+walled slab at mass 1 scatters widely over one column width of travel: two packings
+shed the first column's top as one chunk of about 370 particles at a first peak of
+0.16 N, the third broke it up (0.45 N, 3,317 tensile breaks).  The full 8 x 6 reference
+(about 1.5 h a run at dt 1.2 on an idle core, 3 packings) was not run: whether the walled
+slab equals it is still open.
 """
 from __future__ import annotations
 
