@@ -6,6 +6,7 @@
 SHELL       := /bin/bash
 ROOT        := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV        := $(ROOT)/.venv
+LMP_VENV    := $(ROOT)/.venv-lammps
 PY          := $(VENV)/bin/python
 STAMPS      := $(ROOT)/.setup
 APT_PKGS    := yade liggghts openmpi-bin python3-venv python3-dev g++ git
@@ -32,10 +33,10 @@ help:
 	@echo "  make ch8      – fracture mechanism map for grinding (SPEC §7)"
 	@echo "  make crosscheck – YADE and LIGGGHTS: Hertz impacts vs analytic, tool pushed through one packing"
 	@echo "  make analytic – every analytic model on the SPEC inputs, with notes on the formulas"
-	@echo "  make setup    – Debian packages, .venv, pinned Python packages, the C++ extension"
+	@echo "  make setup    – Debian packages, .venv, pinned Python packages, the C++ extension, LAMMPS in .venv-lammps"
 
 # --- set-up ---------------------------------------------------------------
-setup: $(STAMPS)/build
+setup: $(STAMPS)/build $(STAMPS)/lammps
 
 $(STAMPS)/apt:
 	@mkdir -p $(STAMPS)
@@ -70,6 +71,17 @@ $(STAMPS)/build: $(STAMPS)/pins $(ROOT)/pyproject.toml $(EXT_SOURCES)
 	@$(PY) -c "import yade, numpy, scipy, cv2, meshio, matplotlib, pytest, distributed, sph_ext._core; \
 	  print('setup: yade', yade.config.version, '| numpy', numpy.__version__, '| sph_ext built')" 2>&1 \
 	  | grep -v '^Using python version'
+	@touch $@
+
+# LAMMPS (PyPI wheel, linked against MPICH) in an environment of its own, not in .venv: YADE
+# links Debian's OpenMPI and the two abort in one process (../shared/ENGINES.md, LAMMPS).
+# No --system-site-packages, and .venv-lammps/bin (MPICH's mpirun/mpiexec) never goes on
+# PATH; lammps_inputs/runner.py calls lmp and mpiexec there by full path and finds
+# libmpi.so.12 in .venv-lammps/lib. The check runs the binary through the runner.
+$(STAMPS)/lammps: $(STAMPS)/apt $(ROOT)/requirements/lammps-pins.txt
+	@test -x $(LMP_VENV)/bin/python || /usr/bin/python3 -m venv $(LMP_VENV)
+	$(LMP_VENV)/bin/python -m pip install -q --disable-pip-version-check -r $(ROOT)/requirements/lammps-pins.txt
+	cd $(ROOT) && /usr/bin/python3 -m lammps_inputs.runner
 	@touch $@
 
 # --- the two commands -----------------------------------------------------
