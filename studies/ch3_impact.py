@@ -29,7 +29,8 @@ Grid convergence (issue 24; ``make ch3-convergence``: the normal impact at V_z 1
 300 m/s at dx 5 / 2.5 / 1.25 / 0.625 µm, the same 120 ns window after the nominal contact, the
 sphere one dx above the surface at the start; measured 2026-12-18 on the 2-core Intel Xeon VM with
 1 worker and 1 thread while other jobs shared the machine: 29 runs in 47 min 40 s, the dx 0.625 µm
-runs 8.0-10.2 min each, dx 1.25 µm about 1 min, 2.5 µm 7 s). Crater depth at dx 2.5 / 1.25 /
+runs 8.0-10.2 min each, dx 1.25 µm about 1 min, 2.5 µm 7 s; with the AV check and the 300 ns
+window series below, 35 runs in about 74 min). Crater depth at dx 2.5 / 1.25 /
 0.625 µm and Roache's three-grid result: 100 m/s 1.85 / 1.71 / 1.52 µm, divergent (p = -0.36);
 200 m/s 4.97 / 6.24 / 6.96 µm, p = 0.83, Richardson 7.88 µm, GCI of the finest 16.6 %; 259.8 m/s
 7.72 / 7.52 / 10.49 µm, oscillatory; 300 m/s 9.22 / 10.87 / 11.95 µm, p = 0.61, Richardson
@@ -52,6 +53,11 @@ goal is not reached, and dx 5 µm lies outside the asymptotic range everywhere. 
   then converge at first order at best, slowly, and with the window cutting a still-moving event.
   A converged crater needs an AV switch that removes the viscosity away from shocks (Balsara;
   Cullen & Dehnen), a solver change not made here, or a much finer dx.
+* A longer window does not cure it.  The window series (300 ns after contact, 200 m/s, measured
+  the same day: 4 runs in 25 min 45 s, the 0.625 µm run 23.5 min) gives 3.90 / 4.42 / 7.09 /
+  8.31 µm at dx 5 / 2.5 / 1.25 / 0.625 µm, with the sphere at rest or nearly so at the end (V_z
+  14.8 / 7.7 / 0.6 / -3.2 m/s): p = 1.14, Richardson 9.32 µm, GCI 15.3 %, the first order of the
+  AV.  The coarse craters recover a little after 120 ns, the fine ones keep growing.
 * The fully damaged share of the JH-2 layer falls with dx (0.44 / 0.37 / 0.30 / 0.24 at 200 m/s):
   JH-2 damage has no length scale and localises as dx falls.
 
