@@ -186,16 +186,33 @@ def run_deck(deck: str | Path, *, ranks: int = 1, threads: int = 1, log: str | P
     log_text = log_path.read_text(errors="replace") if log_path.exists() else ""
     errors = error_lines(log_text) or error_lines(screen + "\n" + stderr)
     if proc.returncode != 0 or errors:
-        if errors:
-            detail = errors[0]
-        else:
-            tail = (stderr.strip() or screen.strip())[-500:]
-            detail = f"no ERROR line from LAMMPS; its last output: {tail}"
+        detail = errors[0] if errors else _crash_detail(proc.returncode, log_text, screen, stderr)
         raise LammpsError(f"LAMMPS failed on {deck} (exit {proc.returncode}): {detail}",
                           error_line=errors[0] if errors else None, log=log_path,
                           returncode=proc.returncode)
     warnings = [line for line in log_text.splitlines() if line.startswith("WARNING")]
     return LammpsRun(deck=deck, log=log_path, screen=screen, wall_s=wall_s, warnings=warnings)
+
+
+def _crash_detail(returncode: int, log_text: str, screen: str, stderr: str) -> str:
+    """What to say about a run that stopped without an ERROR line (a crash, a kill): the
+    signal, the last lines of the log (LAMMPS buffers it, so a crash loses its unflushed
+    end) and the rest of its screen and stderr (MPICH's report of a dead rank)."""
+    how = "no ERROR line from LAMMPS"
+    if returncode < 0:
+        try:
+            how += f", killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            how += f", killed by signal {-returncode}"
+    log_lines = [line for line in log_text.splitlines() if line.strip()]
+    logged = log_lines[-3:] or [line for line in screen.splitlines() if line.strip()][-3:]
+    parts = [how, "last lines of its log: " + " | ".join(logged) if logged else "it logged nothing"]
+    seen = set(log_lines)
+    rest = [line for line in (screen + "\n" + stderr).splitlines()
+             if line.strip() and line not in seen and not set(line.strip()) <= set("=")]
+    if rest:
+        parts.append("screen and stderr: " + " ".join(" ".join(rest).split())[-400:])
+    return "; ".join(parts)
 
 
 def describe(venv: str | Path = LAMMPS_VENV) -> str:

@@ -6,6 +6,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from importlib import metadata
@@ -294,6 +295,19 @@ run 100
     with pytest.raises(LammpsError, match=r"ERROR on proc \d: Bond atoms 1 2 missing") as err:
         run_deck(_write(tmp_path, "lost_bond.in", bond), ranks=ranks)
     assert "MPI_Abort" not in str(err.value)
+
+
+def test_lammps_crash_without_error_line_raises_with_its_last_logged_command(tmp_path):
+    # the deck makes its own process segfault: LAMMPS prints no ERROR line, the runner says
+    # so, names the signal and gives the end of the log as far as LAMMPS flushed it
+    deck = _write(tmp_path, "crash.in", 'units lj\natom_style atomic\nshell "kill -SEGV $PPID"\n'
+                                         'print "not reached"\n')
+    with pytest.raises(LammpsError) as err:
+        run_deck(deck)
+    msg = str(err.value)
+    assert "no ERROR line from LAMMPS, killed by SIGSEGV" in msg
+    assert "last lines of its log: LAMMPS (22 Jul 2025 - Update 4)" in msg
+    assert err.value.returncode == -signal.SIGSEGV and err.value.error_line is None
 
 
 def test_lammps_run_past_its_timeout_is_stopped(tmp_path):
