@@ -7,7 +7,7 @@ calibrated material (``nx`` x ``ny`` columns, SPEC size by default), runs
 counts alternate over ``--reps`` rounds so that a change in the machine's load
 reaches both; the medians and the ratio are written with the load before and after.
 
-    .venv/bin/python benchmarks/dem_throughput.py [--nx 8 --ny 6] [--steps 300] [--reps 3]
+    .venv/bin/python benchmarks/dem_throughput.py [--nx 8 --ny 6] [--steps 300] [--reps 3] [--concurrent]
 
 Writes ``benchmarks/results/dem_throughput-<UTC>.json``.  Pause other jobs while it
 runs: two threads on a machine whose other core is busy measure the contention, not
@@ -45,16 +45,25 @@ print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n,
 """
 
 
-def measure(threads: int, a) -> dict:
+def measure(threads: int, a, copies: int = 1) -> list[dict]:
+    """``copies`` runs at once, each in its own interpreter on ``threads`` threads."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     with tempfile.TemporaryDirectory() as work:
-        res = subprocess.run([sys.executable, "-c", CHILD, str(a.nx), str(a.ny), str(a.warm),
-                              str(a.steps), work], env=env, capture_output=True, text=True,
-                             cwd=Path(__file__).resolve().parents[1], check=False)
-    for line in res.stdout.splitlines():
-        if line.startswith("RESULT "):
-            return json.loads(line[7:])
-    raise RuntimeError(f"measurement on {threads} thread(s) failed:\n{res.stderr[-3000:]}")
+        procs = [subprocess.Popen([sys.executable, "-c", CHILD, str(a.nx), str(a.ny), str(a.warm),
+                                   str(a.steps), work + f"/{k}"], env=env, text=True,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  cwd=Path(__file__).resolve().parents[1])
+                 for k in range(copies)]
+        for k in range(copies):
+            os.makedirs(work + f"/{k}", exist_ok=True)
+        outs = [p.communicate() for p in procs]
+    rows = []
+    for out, err in outs:
+        found = [json.loads(line[7:]) for line in out.splitlines() if line.startswith("RESULT ")]
+        if not found:
+            raise RuntimeError(f"measurement on {threads} thread(s) failed:\n{err[-3000:]}")
+        rows.append(dict(found[0], copies=copies))
+    return rows
 
 
 def main() -> None:
@@ -65,20 +74,32 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--concurrent", action="store_true",
+                    help="also time two one-thread runs at once (the throughput the machine gives "
+                    "independent runs, against which the threads' scaling is judged)")
     a = ap.parse_args()
     before = machine_state()
-    rows = []
+    rows, pairs = [], []
     for r in range(a.reps):
         for th in (a.threads if r % 2 == 0 else a.threads[::-1]):
-            row = measure(th, a)
+            (row,) = measure(th, a)
             rows.append(row)
             print(f"round {r + 1}, {th} thread(s): {row['particle_steps_per_s']:.3g} "
                   f"particle-steps/s, InteractionLoop {row['engine_s'].get('InteractionLoop', 0):.2f} s "
                   f"of {row['wall_s']:.2f} s", flush=True)
+        if a.concurrent:   # two one-thread runs at once: what the machine gives independent runs
+            both = measure(1, a, copies=2)
+            pairs.append(sum(x["particle_steps_per_s"] for x in both))
+            print(f"round {r + 1}, two 1-thread runs at once: {pairs[-1]:.3g} particle-steps/s "
+                  "together", flush=True)
     med = {th: statistics.median(x["particle_steps_per_s"] for x in rows if x["threads"] == th)
            for th in a.threads}
     summary = {"median_particle_steps_per_s": med,
                "ratio_to_one_thread": {th: med[th] / med[a.threads[0]] for th in a.threads}}
+    if pairs:
+        summary["two_one_thread_runs_together_particle_steps_per_s"] = statistics.median(pairs)
+        summary["two_runs_ratio_to_one_thread"] = statistics.median(pairs) / med[1]
+        rows += [{"two_runs_together": p} for p in pairs]
     path = write_result("dem_throughput", {"machine_before": before, "nx": a.nx, "ny": a.ny,
                                            "steps": a.steps, "runs": rows, **summary})
     print(json.dumps(summary), f"\ndem_throughput: {path}")
