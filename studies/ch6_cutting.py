@@ -15,6 +15,19 @@ The quick fidelity is a 3 x 1-column, 60 µm thick slab of the calibrated materi
 with density scaling x100 (time step x10) and depths scaled to its thickness: a
 pipeline check that runs in minutes, not the SPEC result.
 
+Measured on the production candidate (2026-12-18, Intel Xeon VM, d5um-v2 and d25um-v2 of the
+full matrix, 144,971 steps, 21 min each on a shared machine): with ``interface="none"`` the
+cut is not yet a cut.  The first push snaps the leading column at its root (a 50 µm column
+150 µm tall, loaded at its top by 0.17-0.30 N, sees a root bending stress of order 1 GPa
+against T = 22 MPa) and the row falls like dominoes: after 200 µm of travel all 8 columns
+are chips (353-381 of each column's ~385 particles), the tool touches nothing after the
+first 50 µm (mean F_x 5e-6 N at 25 µm, 0 at 5 µm), and the broken bonds (1,219 tensile,
+414 shear at 25 µm) are those of the 50 µm runs of ch6-fidelity.  The model needs lateral
+bonds between the columns (``interface="weak"`` with a factor taken from a measurement of
+the intercolumnar strength) before its forces mean the coating's: the next step of this
+study.  The same holds for the full 8 x 6 model, whose columns are also joined only by
+friction.
+
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
 the loop's state are saved in the run folder, and a study started again after a kill
