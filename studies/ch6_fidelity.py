@@ -205,7 +205,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     page.table(f"Each fidelity over packings {list(cfg.packings)} against '{ref_name}' "
                f"(accepted: |Δmean| within max(sd of the reference, {100 * cfg.tolerance:g} % of "
                "its mean) for every quantity)", header, table, csv_name="fidelity.csv")
-    ensemble_chart(page, [r for r in rows], walls, "speed_accuracy",
+    ensemble_chart(page, rows, walls, "speed_accuracy",
                    "Speed against accuracy of the cutting model's reductions: mean wall time "
                    "of a run against the change of the ensemble mean, error bars one standard "
                    "deviation over packings.", ref_name)

@@ -370,19 +370,22 @@ def write_frame(path_prefix: Path, ids: list[int], column_id: np.ndarray, chip: 
                  meshio.Mesh(tool_points_m, [("triangle", tool_triangles)]))
 
 
-def particle_kinetic_energy_J(ids: list[int]) -> float:
-    """Translational and rotational kinetic energy of the bodies ``ids`` [J] (YADE's
-    ``State.inertia`` is the diagonal of the inertia tensor in the principal frame, which
-    for a sphere is isotropic, so the sum does not depend on the frame)."""
+def particle_motion(ids: list[int]) -> tuple[float, float]:
+    """Translational plus rotational kinetic energy [J] and the largest speed [m/s] of the
+    bodies ``ids``, in one pass (YADE's ``State.inertia`` is the diagonal of the inertia
+    tensor in the principal frame, isotropic for a sphere, so the sum does not depend on
+    the frame)."""
     from yade import O
 
-    e = 0.0
+    e, v2_max = 0.0, 0.0
     for i in ids:
         st = O.bodies[i].state
         v, w, inertia = st.vel, st.angVel, st.inertia
-        e += 0.5 * st.mass * v.dot(v) + 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2
-                                               + inertia[2] * w[2] ** 2)
-    return e
+        v2 = v.dot(v)
+        v2_max = max(v2_max, v2)
+        e += 0.5 * st.mass * v2 + 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2
+                                         + inertia[2] * w[2] ** 2)
+    return e, math.sqrt(v2_max)
 
 
 def check_energy(kinetic_J: float, work_in_J: float, floor_J: float, step: int) -> None:
@@ -500,13 +503,12 @@ def run(cfg: CuttingConfig, workdir: str | Path,
                                  f"(dt = {O.dt:.3e} s)")
         if len(rec["t_s"]) % 20 == 0:
             bm.check_stable(ids, box_min, box_max, 0.0)
-            v_max = max(O.bodies[i].state.vel.norm() for i in ids)
+            kinetic, v_max = particle_motion(ids)
             if v_max > v_max_allowed:
                 raise bm.UnstableRun(
                     f"particle speed {v_max:.3g} m/s exceeds 100 x the tool speed at step "
                     f"{O.iter}: the contact exploded; lower dt_safety (dt = {O.dt:.3e} s) or "
                     "tool_young_factor")
-            kinetic = particle_kinetic_energy_J(ids)
             st["kinetic_max_J"] = max(st["kinetic_max_J"], kinetic)
             check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
             estimate = bm.stable_time_step(ids)
@@ -528,7 +530,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             say(f"checkpoint at step {st['step']} of {n_steps}")
             t_last_ck = time.perf_counter()
     bm.check_stable(ids, box_min, box_max, 0.0)
-    kinetic = particle_kinetic_energy_J(ids)
+    kinetic, _ = particle_motion(ids)
     check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
     # chips: clusters of still-bonded particles not connected to the fixed base
     index = {b: k for k, b in enumerate(ids)}
