@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -29,6 +29,7 @@ help:
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
+	@echo "  make ch6-fidelity – the full 8 x 6 cutting model against the walled slab over 3 packings (resumable)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
 	@echo "  make ch8      – fracture mechanism map for grinding (SPEC §7)"
 	@echo "  make crosscheck – YADE and LIGGGHTS: Hertz impacts vs analytic, tool pushed through one packing"
@@ -141,6 +142,10 @@ calibrate-size: setup
 
 ch6: setup
 	$(STUDY_RUN) ch6 --workers $(WORKERS)
+
+# the full 8 x 6 model against the walled slab over 3 packings (issue #22); resumable
+ch6-fidelity: setup
+	$(STUDY_RUN) ch6-fidelity --workers $(WORKERS)
 
 ch7: setup
 	$(STUDY_RUN) ch7 --workers $(WORKERS)

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from tbc_analysis.post import stats
 from tbcrun.config import Config, ConfigError, param, replace, to_dict
 from tbcrun.runs import RunFolder, RunSpec
 from tbcrun.study import Progress, run_specs
@@ -197,8 +198,9 @@ class Runner:
 
 # ------------------------------------------------------------------ statistics
 def mean_sd(values: list[float]) -> tuple[float, float]:
-    a = np.asarray(values, float)
-    return float(a.mean()), float(a.std(ddof=1)) if len(a) > 1 else 0.0
+    """Mean and sample standard deviation over packings (:func:`tbc_analysis.post.mean_sd`); a
+    failed packing (NaN) makes them NaN."""
+    return stats.mean_sd(values, drop_nonfinite=False)[:2]
 
 
 def uniaxial_properties(comp: list[dict], tens: list[dict]) -> dict[str, tuple[float, float]]:

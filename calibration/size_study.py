@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from tbc_analysis.post import stats
 from tbcrun.config import Config, ConfigError, from_mapping, param, to_dict
 from tbcrun.runs import RunSpec
 from yade_scripts.params_file import load_params
@@ -162,8 +163,8 @@ def design(cfg: SizeStudyConfig, fraction: float = 1.0, seeds: tuple[int, ...] |
 
 # ------------------------------------------------------------------ analysis
 def _mean_sd(values) -> tuple[float, float]:
-    a = np.asarray(values, float)
-    return float(a.mean()), (float(a.std(ddof=1)) if a.size > 1 else 0.0)
+    """Mean and sample sd over packings; a failed packing (NaN) makes them NaN."""
+    return stats.mean_sd(values, drop_nonfinite=False)[:2]
 
 
 def analyse(cfg: SizeStudyConfig, bends: list[dict[str, Any]], uniaxial: list[dict[str, Any]],

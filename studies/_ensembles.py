@@ -13,17 +13,9 @@ from __future__ import annotations
 import math
 from typing import Callable, Mapping, Sequence
 
+from tbc_analysis.post.stats import mean_sd
+
 Quantity = Callable[[dict], float]
-
-
-def mean_sd(values: Sequence[float]) -> tuple[float, float, int]:
-    """Mean, sample standard deviation (ddof 1; 0 for one value) and count of the finite values."""
-    v = [float(x) for x in values if x is not None and math.isfinite(float(x))]
-    if not v:
-        return math.nan, math.nan, 0
-    m = sum(v) / len(v)
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
-    return m, sd, len(v)
 
 
 def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[str, Quantity],

@@ -51,7 +51,8 @@ class CuttingStudyConfig(Config):
     # planes: the inside of a wide cut), the calibrated material, no density scaling, the
     # measured step (DT_SAFETY_MAX).  ch6-fidelity compares it with the full 8 x 6 model over
     # packings; until that reference ensemble has run, it is the candidate (see the page).
-    scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0))
+    scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
+                                               interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
                                         doc="depths of the depth series", gt=0.0)
     depth_series_speed_m_per_s: float = param(2.0, unit="m/s", doc="speed of the depth series",

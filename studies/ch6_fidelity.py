@@ -66,9 +66,11 @@ FIDELITIES = ("reference", "slab", "slab-walls", "slab-walls-mass10", "slab-wall
 
 @dataclass(frozen=True)
 class FidelityConfig(Config):
-    reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0))
-    fidelities: tuple[str, ...] = param(("reference", "slab", "slab-walls", "slab-walls-mass10",
-                                         "slab-walls-mass100"),
+    # lateral bonds at a tenth of the column strength: with none the row falls like dominoes
+    # (see studies/ch6_cutting.py)
+    reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0,
+                                                   interface="weak", interface_factor=0.1))
+    fidelities: tuple[str, ...] = param(("reference", "slab-walls"),
                                         doc="fidelities to run; 'reference' must be one")
     # seed 2 is left out: its column (7, 0) does not pack at the solid fraction 0.55 (largest
     # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)

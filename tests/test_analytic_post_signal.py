@@ -45,3 +45,19 @@ def test_validation():
         dominant_period(t, t[:-1])
     with pytest.raises(ValueError, match="method"):
         dominant_period(t, np.sin(t * 1e5), method="wavelet")
+
+
+def test_mean_sd_matches_numpy_and_keeps_or_drops_failed_members():
+    import math
+
+    import numpy as np
+
+    from tbc_analysis.post import mean_sd
+
+    x = [0.3, 1.7, 2.2, 5.0, 4.1]
+    m, sd, n = mean_sd(x)
+    assert (m, n) == (pytest.approx(np.mean(x)), 5) and sd == pytest.approx(np.std(x, ddof=1))
+    assert mean_sd([7.0]) == (7.0, 0.0, 1)
+    assert mean_sd([None, math.nan])[2] == 0
+    kept = mean_sd([1.0, math.nan, None], drop_nonfinite=False)
+    assert kept[2] == 3 and math.isnan(kept[0]) and math.isnan(kept[1])
