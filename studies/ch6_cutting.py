@@ -22,11 +22,19 @@ cut is not yet a cut.  The first push snaps the leading column at its root (a 50
 against T = 22 MPa) and the row falls like dominoes: after 200 µm of travel all 8 columns
 are chips (353-381 of each column's ~385 particles), the tool touches nothing after the
 first 50 µm (mean F_x 5e-6 N at 25 µm, 0 at 5 µm), and the broken bonds (1,219 tensile,
-414 shear at 25 µm) are those of the 50 µm runs of ch6-fidelity.  The model needs lateral
-bonds between the columns (``interface="weak"`` with a factor taken from a measurement of
-the intercolumnar strength) before its forces mean the coating's: the next step of this
-study.  The same holds for the full 8 x 6 model, whose columns are also joined only by
-friction.
+414 shear at 25 µm) are those of the 50 µm runs of ch6-fidelity.
+
+So the production scene bonds the columns to each other (``interface="weak"``) at a tenth of
+the column bonds' strength (``interface_factor=0.1``, stiffness unchanged): EB-PVD columns
+touch along intercolumnar gaps bridged in places, far weaker than the columns, and without
+such bridges each column is a free cantilever.  (The calibration targets are the coating's,
+gaps included, so the columns carry the calibrated strength; ch7 tries stronger columns.)  On
+one packing (50 µm past contact) the factor 0.1 and 0.5 gave
+the same forces (peak F_x 0.586 / 0.582 N, mean 0.034 / 0.031 N) and differed in broken
+bonds (2,162 / 3,556 tensile, 2,551 / 2,472 shear), against 0.168 N peak and 0.0098 N mean
+without lateral bonds: once the row holds together the force is set by the cut, not by the
+bridges.  The factor is a modelling input the SPEC does not fix; ``interface_factor``
+moves it.
 
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
@@ -229,7 +237,7 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                 "force period (µs)", "column width/speed (µs)", "mode", "wall (s)"], rows,
                csv_name="runs.csv")
     _series_figures(cfg, outcomes, page, d_c, width)
-    main = [o for o in outcomes if o.spec.config.packing_seed == scene.packing_seed]
+    main = _main_runs(cfg, outcomes)
     modes = {o.metrics["depth_m"]: o.metrics["failure_mode"] for o in main
              if o.metrics["speed_m_per_s"] == cfg.depth_series_speed_m_per_s}
     ductile = [d for d, m in modes.items() if m == "ductile"]
@@ -247,6 +255,12 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     else:
         page.text("The depth series does not bracket a ductile and a brittle run, so no "
                   "mixed band is fed back to the fracture map (it keeps its default).")
+
+
+def _main_runs(cfg: CuttingStudyConfig, outcomes) -> list:
+    """The runs of the depth and speed series: the scene's own packing (the scatter runs at the
+    shared point use other seeds)."""
+    return [o for o in outcomes if o.spec.config.packing_seed == cfg.scene.packing_seed]
 
 
 def _scatter(cfg: CuttingStudyConfig, outcomes) -> dict[str, tuple[float, float, int]]:
@@ -276,8 +290,7 @@ def _series_figures(cfg: CuttingStudyConfig, outcomes, page, d_c: float, width: 
     from tbc_analysis.analytic import liu_cutting_force
     from tbc_analysis.fracture_map import MixedBand, classify
 
-    seed0 = cfg.scene.packing_seed
-    main = [o.metrics for o in outcomes if o.spec.config.packing_seed == seed0]
+    main = [o.metrics for o in _main_runs(cfg, outcomes)]
     depth = sorted((m for m in main if m["speed_m_per_s"] == cfg.depth_series_speed_m_per_s),
                    key=lambda m: m["depth_m"])
     speed = sorted((m for m in main if m["depth_m"] == cfg.speed_series_depth_m),
