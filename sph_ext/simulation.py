@@ -28,6 +28,7 @@ StabilityError = _core.StabilityError
 
 _SOLVERS = {1: _core.Solver1D, 2: _core.Solver2D, 3: _core.Solver3D}
 _RIGID = {1: _core.RigidBody1D, 2: _core.RigidBody2D, 3: _core.RigidBody3D}
+AV_SWITCHES = ("none", "balsara")   # SolverParams.av_switch: plain Monaghan AV, Balsara (1995) switch
 
 
 def lattice(lo, hi, dx: float) -> np.ndarray:
@@ -65,6 +66,11 @@ class Simulation:
     from the environment variable ``SPH_CLUSTER_PASS`` (``0`` = the scalar pass everywhere), so
     that a whole study can be run both ways for comparison; an explicit option wins, and the value
     used is recorded with the rest of the parameters (``describe()``).
+
+    ``av_switch``: ``"none"`` (default: the plain Monaghan AV) or ``"balsara"`` (Balsara 1995: the
+    pair's Pi_ij times (f_i + f_j)/2, f = |div v| / (|div v| + |curl v| + av_switch_eps c/h),
+    av_switch_eps 1e-4; ~1 in compression, ~0 in shear and rotation; ``solver.av_factor`` reads f
+    back). Any other value is rejected with a ValueError.
     """
 
     def __init__(self, dim: int, kernel: str = "wendland", **options):
@@ -82,6 +88,8 @@ class Simulation:
         for k, v in options.items():
             if k not in known:
                 raise TypeError(f"unknown solver option {k!r}; known: {sorted(known)}")
+            if k == "av_switch" and v not in AV_SWITCHES:
+                raise ValueError(f"unknown av_switch {v!r}; use one of {AV_SWITCHES}")
             setattr(self.params, k, v)
         self._materials: list[_core.Material] = []
         self._blocks: list[_Block] = []

@@ -22,6 +22,12 @@ template <int D> Vec<D> l2v(const std::vector<double>& l, const char* what) {
     Vec<D> v; for (int d = 0; d < D; ++d) v[d] = l[d]; return v;
 }
 std::vector<double> a3(const double* a) { return {a[0], a[1], a[2]}; }
+const char* av_switch_name(AvSwitch k) { return k == AvSwitch::Balsara ? "balsara" : "none"; }
+AvSwitch parse_av_switch(const std::string& s) {
+    if (s == "none") return AvSwitch::None;
+    if (s == "balsara") return AvSwitch::Balsara;
+    throw std::invalid_argument("unknown av_switch '" + s + "' (use 'none' for the plain Monaghan AV or 'balsara')");
+}
 void set3(double* a, const std::vector<double>& l) {
     if (l.size() > 3) throw std::invalid_argument("at most 3 entries");
     for (std::size_t k = 0; k < 3; ++k) a[k] = k < l.size() ? l[k] : 0.0;
@@ -182,6 +188,10 @@ template <int D> void export_dim(py::module_& m) {
             darr a(static_cast<py::ssize_t>(s.s.n)); std::copy(s.energy_rate().begin(), s.energy_rate().end(), a.mutable_data()); return a; })
         .def_property_readonly("temperature_rate", [](const S& s) {
             darr a(static_cast<py::ssize_t>(s.s.n)); std::copy(s.temperature_rate().begin(), s.temperature_rate().end(), a.mutable_data()); return a; })
+        .def_property_readonly("av_factor", [](const S& s) {
+            darr a(static_cast<py::ssize_t>(s.av_factor().size())); std::copy(s.av_factor().begin(), s.av_factor().end(), a.mutable_data()); return a; },
+            "Balsara factor f_i of the last rate evaluation, (n,) (the AV of pair ij is scaled by (f_i + f_j)/2); "
+            "empty unless params.av_switch is 'balsara'")
         // zero-copy views of the particle state
         .def_property_readonly("x", [Dd](py::object self) { auto& s = self.cast<S&>(); return view(s.s.x, {static_cast<py::ssize_t>(s.s.n), Dd}, self); })
         .def_property_readonly("v", [Dd](py::object self) { auto& s = self.cast<S&>(); return view(s.s.v, {static_cast<py::ssize_t>(s.s.n), Dd}, self); })
@@ -229,6 +239,11 @@ void export_solver(py::module_& m) {
         .def(py::init<>())
         .def_readwrite("kernel", &SolverParams::kernel)
         .def_readwrite("av_alpha", &SolverParams::av_alpha).def_readwrite("av_beta", &SolverParams::av_beta)
+        .def_property("av_switch", [](const SolverParams& p) { return std::string(av_switch_name(p.av_switch)); },
+                      [](SolverParams& p, const std::string& v) { p.av_switch = parse_av_switch(v); },
+                      "switch of the Monaghan AV: 'none' (default) or 'balsara' (Pi_ij times (f_i + f_j)/2, "
+                      "f = |div v| / (|div v| + |curl v| + av_switch_eps c/h), Balsara 1995)")
+        .def_readwrite("av_switch_eps", &SolverParams::av_switch_eps, "eps of the Balsara factor (default 1e-4)")
         .def_readwrite("av_eta2", &SolverParams::av_eta2).def_readwrite("heat_eta2", &SolverParams::heat_eta2).def_readwrite("xsph_eps", &SolverParams::xsph_eps)
         .def_readwrite("art_stress_eps", &SolverParams::art_stress_eps).def_readwrite("art_stress_n", &SolverParams::art_stress_n)
         .def_readwrite("art_stress_dp_over_h", &SolverParams::art_stress_dp_over_h)

@@ -10,7 +10,7 @@
 // masked to exact zeros.
 //
 // It evaluates exactly the terms of the scalar pass (continuity, velocity gradient, momentum with
-// Monaghan AV and the optional artificial stress with an integer exponent, energy, AV dissipation,
+// Monaghan AV (with the optional Balsara switch) and the optional artificial stress with an integer exponent, energy, AV dissipation,
 // max mu, heat conduction; the body-interface rule), fused or as the kinematics and force passes
 // of a Newtonian material, through the same functions (pair_terms.hpp, templated on the number
 // type like the kernel's f_dfq); only the order of the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
@@ -70,7 +70,8 @@ template <int D> struct ClusterCols {
                          A = H + 7,    // sigma / rho^2, D x D row-major
                          R = A + D * D,   // artificial stress R, D x D
                          T = R + D * D, KT = T + 1, CPF = T + 2,   // temperature, conductivity, 1 where c_p > 0
-                         NF = T + 3;
+                         BAL = T + 3,   // Balsara factor of the AV switch (kFrc with av_switch Balsara)
+                         NF = T + 4;
     // output columns: the PairSlots<D> sums, then the heat sum (sum_j V_j lap_ij, as the scalar pass's kDT)
     static constexpr int kDT = PairSlots<D>::KC, KO = PairSlots<D>::KC + 1;
 };
@@ -303,6 +304,7 @@ struct ClusterPassParams {
     bool any_per = false, per[3] = {false, false, false};   // periodic axes (minimum image per lane)
     double L[3] = {0, 0, 0}, inv_L[3] = {0, 0, 0};         // their periods and inverses
     int n_art = 4;
+    bool balsara = false;   // Pi_ij times (f_i + f_j)/2 from the BAL column (pair_terms::balsara_pi)
 };
 
 #if SPH_HAVE_CLUSTER_PASS

@@ -32,6 +32,7 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
         const double kis = HEAT ? col(C::KT)[si] : 0.0;
         const bool heat_i = HEAT && kis > 0.0, cp_i = HEAT && col(C::CPF)[si] > 0.0;
         const v4d ki = splat(kis), Ti = splat(HEAT ? col(C::T)[si] : 0.0), cpi = splat(cp_i ? 1.0 : 0.0);
+        const v4d fbi = splat(FRC && cp.balsara ? col(C::BAL)[si] : 1.0);   // Balsara factor of i
         v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero, dT = zero;
         for (int d = 0; d < D; ++d) acc[d] = zero;
         for (int k = 0; k < D * D; ++k) L[k] = zero;
@@ -95,6 +96,7 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
                                         cp.alpha, cp.beta, cp.eta2, mu, Pi);
                 mumax = vmax(mumax, -mu);
                 store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
+                if (cp.balsara) Pi = pair_terms::balsara_pi(msk, Pi, fbi, load(col(C::BAL) + sj));
                 // stress term within a body (+ artificial stress)
                 v4d Aj[D * D], Rj[D * D], T[D * D], fn = zero;
                 for (int k = 0; k < D * D; ++k) { Aj[k] = load(col(C::A + k) + sj); if constexpr (ART) Rj[k] = load(col(C::R + k) + sj); }

@@ -12,6 +12,7 @@
 // scalar pass (x86-64-v2) and into the row (compiled for AVX2 + FMA or AVX-512VL) alike.
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include "kernels.hpp"
 
 namespace sph::pair_terms {
@@ -39,6 +40,30 @@ SPH_INLINE void monaghan_av(Mk appr, R vx, R r2, R hij, R csi, R csj, R rhoi, R 
     const R cij = 0.5 * (csi + csj), rij = 0.5 * (rhoi + rhoj);
     Pi = keep(appr, (-alpha * cij * mu + beta * mu * mu) / rij);
 }
+
+// Balsara (1995) switch of the AV (opt-in, SolverParams::av_switch): the factor of particle i,
+//   f_i = |div v|_i / (|div v|_i + |curl v|_i + eps c_i / h_i),
+// from its velocity gradient L (D x D row-major, L_ab = dv_a/dx_b: the gradient of the stress rate,
+// kernel-corrected where that is on); 2D takes the out-of-plane curl dv_y/dx - dv_x/dy, 1D has no
+// curl (f = 1 but where |div v| falls below eps c / h).  f ~ 1 in compression (a shock), ~ 0 in
+// shear or rotation, where the AV only damps the flow.  A particle without gradient or sound
+// speed (0 / 0) keeps the full AV, f = 1.
+template <int D> SPH_INLINE double balsara_factor(const double* L, double c, double h, double eps) {
+    double div = 0.0;
+    for (int a = 0; a < D; ++a) div += L[a * D + a];
+    double curl = 0.0;
+    if constexpr (D == 2) curl = std::fabs(L[2] - L[1]);
+    if constexpr (D == 3) {
+        const double wx = L[7] - L[5], wy = L[2] - L[6], wz = L[3] - L[1];
+        curl = std::sqrt(wx * wx + wy * wy + wz * wz);
+    }
+    div = std::fabs(div);
+    const double den = div + curl + eps * c / h;
+    return den > 0.0 ? div / den : 1.0;
+}
+// The switched Pi_ij of a pair: Pi_ij (f_i + f_j) / 2, kept where m holds (exact zeros elsewhere,
+// also where a factor beyond the support is NaN).
+template <class R, class Mk> SPH_INLINE R balsara_pi(Mk m, R Pi, R fi, R fj) { return keep(m, Pi * (0.5 * (fi + fj))); }
 
 // Artificial stress (Gray, Monaghan & Swift 2001): f_ij = W(r_ij, h_ij) / W(dp, h_ij), where
 // W(dp, h) = wdp1 / h^D (wdp1 = W(dp, 1) h^D for the particle spacing dp); the term is f_ij^n (R_i + R_j).

@@ -8,6 +8,8 @@
 //   energy         de_i/dt = -1/2 sum_j m_j v_ij . (sigma_i/rho_i^2 + sigma_j/rho_j^2 + f_ij^n (R_i + R_j) - Pi_ij I) grad
 //                  (exactly the work of the momentum terms: total energy is conserved by the pair sums)
 //   Monaghan AV    Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij, mu_ij = h_ij v_ij.x_ij / (r^2 + eta^2 h_ij^2), v_ij.x_ij < 0
+//                  optional Balsara (1995) switch (av_switch = Balsara): Pi_ij times (f_i + f_j)/2,
+//                  f_i = |div v| / (|div v| + |curl v| + eps c_i/h_i) from this evaluation's L_i (pair_terms::balsara_factor)
 //   artificial stress (Gray, Monaghan & Swift 2001): R_i = rotated diag(-eps sigma_a / rho_i^2 for sigma_a > 0),
 //                  f_ij = W(r_ij) / W(dp), exponent n
 //   Jaumann stress dS/dt = 2 G (eps_dot - tr/3 I) + W S - S W
@@ -52,9 +54,14 @@ class StabilityError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// Switch of the Monaghan AV: None (Pi_ij as it is) or Balsara (Pi_ij (f_i + f_j)/2, pair_terms::balsara_factor).
+enum class AvSwitch { None = 0, Balsara = 1 };
+
 struct SolverParams {
     KernelKind kernel = KernelKind::WendlandC2;
     double av_alpha = 1.0, av_beta = 2.0, av_eta2 = 0.01;
+    AvSwitch av_switch = AvSwitch::None;   // Balsara: the AV needs L first, so the pair pass runs as two (kinematics, forces)
+    double av_switch_eps = 1e-4;           // eps of the Balsara factor's floor eps c_i / h_i
     double heat_eta2 = 1e-6;       // regulariser of the heat Laplacian (only guards r -> 0)
     double xsph_eps = 0.0;
     double art_stress_eps = 0.0, art_stress_n = 4.0, art_stress_dp_over_h = 1.0 / 1.3;
@@ -119,7 +126,7 @@ template <int D> class Solver {
         add(s.eps_p); add(s.damage); add(s.damp); add(s.T); add(s.mat); add(s.body); add(s.fixed); add(s.T_fixed);
         add(a_); add(drho_); add(de_); add(dS_); add(dT_); add(xsph_); add(R_); add(Aover_); add(muv_); add(eav_); add(hfac_);
         add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pw_); add(pdw_); add(bufc_); add(bufx_);
-        add(xref_); add(href_); add(vol_);
+        add(xref_); add(href_); add(vol_); add(bal_);
         add(cbuf_); add(cluster_.f); add(cluster_.perm); add(cluster_.slot); add(cluster_.coff); add(cluster_.cj);
         return b;
     }
@@ -321,6 +328,8 @@ template <int D> class Solver {
     const std::vector<double>& density_rate() const { return drho_; }
     const std::vector<double>& energy_rate() const { return de_; }
     const std::vector<double>& temperature_rate() const { return dT_; }
+    // Balsara factor f_i of the last rate evaluation (empty unless av_switch is Balsara).
+    const std::vector<double>& av_factor() const { return bal_; }
     // The half Verlet list (row i: listed j > i, sorted).
     const std::vector<std::int64_t>& nbr_offsets() const { return off_; }
     const std::vector<std::int32_t>& nbr_indices() const { return nbr_; }
@@ -360,7 +369,10 @@ template <int D> class Solver {
         // one neighbour pass (fused) unless a Newtonian material needs this evaluation's strain rate first
         bool has_newtonian = false;
         for (const auto& m : materials) has_newtonian = has_newtonian || m.strength.kind == StrengthKind::Newtonian;
-        const bool fused = P.mechanics && !has_newtonian;
+        // the Balsara switch needs this evaluation's velocity gradient before the forces, as a Newtonian material does
+        const bool balsara = P.mechanics && P.av_switch == AvSwitch::Balsara;
+        const bool fused = P.mechanics && !has_newtonian && !balsara;
+        bal_.resize(balsara ? n : 0);
         ForceCtx fc;
         fc.art = P.art_stress_eps > 0.0;
         fc.wdp1 = ker.w(P.art_stress_dp_over_h, 1.0);  // W(dp/h, h = 1)
@@ -614,6 +626,8 @@ template <int D> class Solver {
         const double* VOL = vol_.data(); const double* MS = s.mass.data(); const double* RHO = s.rho.data();
         const double* CS = s.cs.data(); const double* AO = Aover_.data(); const double* RR = R_.data();
         const std::int32_t* BODY = s.body.data();
+        const bool bal = FRC && !bal_.empty();   // Balsara factors of this evaluation (set by finish_kinematics)
+        const double* BAL = bal_.data();
         const std::int64_t* OFF = off_.data(); const std::int32_t* NB = nbr_.data();
         #pragma omp parallel if (n > kParallelMin)
         {
@@ -719,6 +733,7 @@ template <int D> class Solver {
                                                 P.av_eta2, mu, Pi);
                         mumax = std::max(mumax, -mu);
                         Cj[kMU] = std::max(Cj[kMU], -mu);
+                        if (bal) Pi = pair_terms::balsara_pi(true, Pi, BAL[i], BAL[j]);
                         M T;
                         if (same) {
                             const M Aj = M::load(AO + j * D * D);
@@ -776,6 +791,7 @@ template <int D> class Solver {
         using C = ClusterCols<D>;
         const std::size_t n4 = cl.n4;
         const bool art = fc.art && mode != kKin, frc = mode != kKin;
+        const bool bal = frc && !bal_.empty();   // Balsara factors (finish_kinematics of the kKin pass)
         #pragma omp parallel for schedule(static) if (n > kParallelMin)
         for (long long ss = 0; ss < static_cast<long long>(n); ++ss) {
             const std::size_t sl = static_cast<std::size_t>(ss), i = static_cast<std::size_t>(cl.perm[sl]);
@@ -789,16 +805,18 @@ template <int D> class Solver {
                     cl.col(C::T)[sl] = s.T[i]; cl.col(C::KT)[sl] = th.k; cl.col(C::CPF)[sl] = th.cp > 0.0 ? 1.0 : 0.0;
                 }
             }
-            if (frc)
+            if (frc) {
                 for (int k = 0; k < D * D; ++k) {
                     cl.col(C::A + k)[sl] = Aover_[i * D * D + k];
                     if (art) cl.col(C::R + k)[sl] = R_[i * D * D + k];
                 }
+                if (bal) cl.col(C::BAL)[sl] = bal_[i];
+            }
         }
         cl.pad(s.h[0]);
         ClusterPassParams cp;
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
-        cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art;
+        cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.balsara = bal;
         for (int d = 0; d < D; ++d)
             if (P.periodic[d]) {
                 cp.any_per = cp.per[d] = true;
@@ -882,6 +900,7 @@ template <int D> class Solver {
             M Binv;
             if (inverse(M::load(X + kB), Binv)) L = matmul(L, Binv);
         }
+        if (!bal_.empty()) bal_[i] = pair_terms::balsara_factor<D>(&L.c[0][0], s.cs[i], s.h[i], P.av_switch_eps);
         for (int d = 0; d < D; ++d) xsph_[i * D + d] = X ? X[kXS + d] * P.xsph_eps : 0.0;
         M ed = (L + L.transpose()) * 0.5;
         M W = (L - L.transpose()) * 0.5;
@@ -1045,6 +1064,7 @@ template <int D> class Solver {
     std::vector<double> cbuf_;                  // per-thread sums of the cluster pass, sorted order
     std::size_t maxrow_ = 0;                    // longest row of the half list
     std::vector<double> vol_;                    // per particle m / rho
+    std::vector<double> bal_;                    // per particle Balsara factor (av_switch Balsara; else empty)
     std::vector<double> xref_, href_;            // positions and h at the last list build
     double hmin_b_ = 0.0;
     bool force_rebuild_ = true;
