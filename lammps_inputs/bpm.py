@@ -22,7 +22,10 @@ stress-free, r vector between the centres, r0 its reference length)::
     B  = max(0, Fr/Fcr + |Fs|/Fcs + |Tb|/Tcb + |Tt|/Tct),   the bond breaks once B >= 1
 
 (bond damping gnorm, gslide, groll, gtwist adds forces from relative velocities; B uses the
-elastic terms only). A broken bond is gone; the pair then meets only through the contact
+elastic terms only). LAMMPS takes the shear angle as gamma = acos(r0.r / (|r0| |r|)), which
+resolves no angle below sqrt(2e-16) ~ 1.5e-8 rad: round-off becomes a force noise of about
+Ks r 1.5e-8 (1e-8 N for tbc.json) per bond, seen as a 2.5e-6 relative difference of the
+stress between 1 and 2 MPI ranks. A broken bond is gone; the pair then meets only through the contact
 pair style. ``smooth no``: a bond snaps at B = 1, as the YADE bond does (``smooth yes`` would
 scale every force by 1 - B^4 on the way).
 
@@ -77,15 +80,16 @@ term by term, see :func:`parallel_bond_coefficients`::
 so that Fr/Fcr + |Tb|/Tcb is the parallel bond's tensile stress over sigma_c and
 |Fs|/Fcs + |Tt|/Tct its shear stress over tau_c; PFC breaks when either reaches 1, LAMMPS when
 their sum does (weaker under mixed loading). The bonding gap 2e-7 m becomes the range
-d < R1 + R2 + gap (``bonding_gap_m``); the parallel bond's own contact springs are the
-granular pair. The production decks use the CohFrict mapping (the calibrated material).
+d < R1 + R2 + gap (:func:`bonded_pairs` with ``bonding_range`` 1 and ``gap_m``); the parallel
+bond's own contact springs are the granular pair. The production decks use the CohFrict mapping (the calibrated material).
 
 Broken bonds, tensile or shear (the rule)
 -----------------------------------------
 LAMMPS records each broken bond (atom ids, the step it broke) with the bond style's
 ``store/local`` keyword into ``broken.dump``; the deck also writes the state of every intact
-bond every ``bond_record_every`` steps (``bonds.dump``: length, reference length, normal
-force and total force from ``compute bond/local``). A broken bond is **tensile** when, at its
+bond every ``bond_record_every`` steps (``bonds.dump.gz``: length r, reference length r0 and
+the total bond force F from ``compute bond/local``, so Fr = Kr (r - r0) and
+|Fs| = sqrt(|F|^2 - Fr^2), the shear force being normal to the bond). A broken bond is **tensile** when, at its
 last record before it broke, its normal term of B, Fr/Fcr, is at least its shear term
 |Fs|/Fcs, and **shear** otherwise (Fr < 0 makes the normal term negative: a bond broken
 under compression is shear). The moment terms are zero here (Tcb = Tct unbreakable), so the
@@ -427,6 +431,19 @@ dump_modify     bonds format float %.10g
 dump            broken all local {every} {BROKEN_DUMP} f_{fix_id}[1] f_{fix_id}[2] f_{fix_id}[3]"""
 
 
+def run_tension(cfg: UniaxialConfig, folder: str | Path, *, ranks: int = 1,
+                timeout_s: float = 600.0, **write_kw) -> dict[str, object]:
+    """Write the tension deck of ``cfg`` into ``folder`` (:func:`write_tension`), run it with
+    :func:`lammps_inputs.runner.run_deck` on ``ranks`` MPI ranks (log :data:`LOG` in the
+    folder) and read it back (:func:`read_tension`), with the run's wall time."""
+    from lammps_inputs.runner import run_deck
+
+    folder = Path(folder)
+    write_tension(cfg, folder, **write_kw)
+    run = run_deck(folder / DECK, ranks=ranks, log=folder / LOG, timeout_s=timeout_s)
+    return {**read_tension(folder), "wall_s": run.wall_s, "ranks": ranks}
+
+
 # ----------------------------------------------------------------------------- parsers
 def read_thermo(log: str | Path) -> dict[str, np.ndarray]:
     """The thermo columns of a LAMMPS log as arrays, the tables of successive runs joined
@@ -532,7 +549,9 @@ def read_tension(folder: str | Path) -> dict[str, object]:
     folder = Path(folder)
     meta = json.loads((folder / META).read_text())
     facts = meta["facts"]
-    th = read_thermo(folder / LOG)
+    # the runner's log, or LAMMPS's default one of a deck run by hand in the folder
+    log = folder / LOG if (folder / LOG).is_file() else folder / "log.lammps"
+    th = read_thermo(log)
     gauge = _gauge_strains(folder / GAUGE_DUMP)
     steps = th["Step"].astype(int)
     gsteps = np.array(sorted(gauge))

@@ -147,10 +147,9 @@ def test_pair_in_tension_breaks_at_fcr_and_counts_as_tensile(tmp_path):
 
 
 # ----------------------------------------------------------------- uniaxial tension
-def _tension(tmp_path, cfg, ranks=1, **kw):
-    facts = bpm.write_tension(cfg, tmp_path, **kw)
-    run = run_deck(tmp_path / bpm.DECK, ranks=ranks, log=tmp_path / bpm.LOG, timeout_s=300)
-    return facts, run, bpm.read_tension(tmp_path)
+def _tension(folder, cfg):
+    res = bpm.run_tension(cfg, folder, timeout_s=300)
+    return json.loads((folder / bpm.META).read_text())["facts"], res
 
 
 def test_cubic_lattice_tension_gives_the_lattice_modulus_and_strength(tmp_path):
@@ -161,7 +160,7 @@ def test_cubic_lattice_tension_gives_the_lattice_modulus_and_strength(tmp_path):
     # (all axial bonds reach Fcr together); every broken bond is tensile.
     mat = replace(TBC, bonding_range=1.2)
     cfg = TensionConfig(material=mat, packing="cubic")
-    facts, run, res = _tension(tmp_path, cfg)
+    facts, res = _tension(tmp_path, cfg)
     assert facts["particles"] == 432 and facts["bonds"] == 6 * 6 * 11 + 2 * 6 * 5 * 12
     assert facts["bond_types"] == 1
     assert res["young_Pa"] == pytest.approx(TBC.young_Pa / 2, rel=0.005)
@@ -209,7 +208,7 @@ def test_random_packing_tension_against_affine_network_and_force_balance(random_
     # network, an upper estimate that a dense bonded network (13 bonds per particle) comes
     # close to; the two platen reactions, equal and opposite while the loading is slow; the
     # broken-bond records against the bonds LAMMPS lost.
-    cfg, folder, facts, run, res = random_run
+    cfg, folder, facts, res = random_run
     sph = bpm.specimen_spheres(cfg)
     pairs = bpm.bonded_pairs(sph, TBC.bonding_range)
     co = bpm.bond_coefficients(TBC, sph[pairs[:, 0], 3], sph[pairs[:, 1], 3])
