@@ -62,6 +62,10 @@ class ImpactConfig(Config):
     record_every: int = param(10, doc="steps between history rows", ge=1)
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
+    av_switch: str = param("none", doc="switch of the artificial viscosity: 'balsara' scales each pair's "
+                           "viscosity by the mean of |div v| / (|div v| + |curl v| + eps c/h), removing it "
+                           "from shear flow (issue #24; 'none' is the plain Monaghan form)",
+                           choices=("none", "balsara"), record_default=False)
     cfl: float = param(0.3, doc="CFL number", gt=0.0, le=1.0)
     absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added below the block and at its sides "
                                      "(0: the SPEC block with its fixed bottom; see sph_ext.absorbing)", ge=0.0,
@@ -84,7 +88,7 @@ def build(cfg: ImpactConfig):
     from geometry.spheres import sph_disc, sph_sphere
 
     d, dx = cfg.dim, cfg.dx_m
-    sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, cfl=cfg.cfl)
+    sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, av_switch=cfg.av_switch, cfl=cfg.cfl)
     top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic"))
     sup_mat = M.alumina("elastic")
     sup = sim.add_material(sup_mat)

@@ -52,7 +52,11 @@ goal is not reached, and dx 5 µm lies outside the asymptotic range everywhere. 
   dx by 4 does at alpha 1 (6.96 µm at 0.625 µm).  The crater can
   then converge at first order at best, slowly, and with the window cutting a still-moving event.
   A converged crater needs an AV switch that removes the viscosity away from shocks (Balsara;
-  Cullen & Dehnen), a solver change not made here, or a much finer dx.
+  Cullen & Dehnen), or a much finer dx.  The solver now has Balsara's switch, opt-in
+  (``scene.av_switch="balsara"``; verified in tests/test_sph_av_switch.py: it keeps the Sod and
+  bar-on-wall numbers and removes 99.99 % of the AV loss of a 2D shear flow); the convergence
+  set with it is its own set of runs, not yet measured:
+  ``make ch3-convergence`` with ``--set 'scene.av_switch="balsara"'`` added to its command.
 * A longer window does not cure it.  The window series (300 ns after contact, 200 m/s, measured
   the same day: 4 runs in 25 min 45 s, the 0.625 µm run 23.5 min) gives 3.90 / 4.42 / 7.09 /
   8.31 µm at dx 5 / 2.5 / 1.25 / 0.625 µm, with the sphere at rest or nearly so at the end (V_z

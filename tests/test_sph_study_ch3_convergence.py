@@ -83,3 +83,21 @@ def test_convergence_metrics_match_the_closed_form(conv):
     page = root / "rep" / "ch3"
     for f in ("grid_convergence.csv", "speed_accuracy.png", "resolution.csv"):
         assert (page / f).stat().st_size > 100
+
+
+def test_impact_scene_passes_the_av_switch_to_the_solver_and_keeps_run_identities():
+    """``ImpactConfig.av_switch`` reaches the solver; its default leaves every cached run's
+    identity as it was (record_default=False), and 'balsara' is a run of its own."""
+    from sph_scenes.impact import ImpactConfig, build
+    from tbcrun.config import ConfigError, replace
+
+    cfg = ImpactConfig(dim=2, dx_m=10e-6)
+    on = replace(cfg, av_switch="balsara")
+    assert build(on)[0].describe()["params"]["av_switch"] == "balsara"
+    assert build(cfg)[0].describe()["params"]["av_switch"] == "none"
+    ids = {s.run_id for s in STUDY.design(STUDY.config())}
+    assert ids == {s.run_id for s in STUDY.design(STUDY.config(data={"scene": {"av_switch": "none"}}))}
+    with_on = {s.run_id for s in STUDY.design(STUDY.config(data={"scene": {"av_switch": "balsara"}}))}
+    assert not ids & with_on
+    with pytest.raises(ConfigError, match="av_switch"):
+        ImpactConfig(av_switch="cullen")
