@@ -13,9 +13,11 @@ Flow of :func:`calibrate`:
    give is below 510/22.3 ≈ 23), the UCS equation is dropped and T is matched:
    tensile bond failure is what the cutting and indentation scenes resolve.
 2. **Verify** at the final point: the notched three-point bend on every seed
-   (K_Ic), the quasi-static check (each test again at half the loading rate,
-   seed 1: the peaks must move by less than 2 %), and the particle-size
-   sensitivity (every test with a coarser radius, specimen scaled with it).
+   (K_Ic, measured and reported, not tuned: issue #23), the quasi-static check
+   (every test on the ``rate_seeds`` packings, >= 5, at the calibration rate and at
+   half of it: the paired mean difference of the peaks must lie within two standard
+   errors, :mod:`calibration.quasi_static`), and the particle-size sensitivity
+   (every test with a coarser radius, specimen scaled with it).
 3. **Write** ``calibration/params/<name>.json`` and the report
    ``reports/calibration/index.html`` (:mod:`calibration.report`).
 
@@ -49,9 +51,10 @@ from yade_scripts.uniaxial_tension import TensionConfig
 
 from .evaluate import evaluate
 from .optimiser import PARAM_NAMES, RESIDUAL_NAMES, Broyden
+from .quasi_static import MIN_PACKINGS, quasi_static_check
 from .params import (Achieved, AchievedProperty, CalibratedParams, SpecimenSizes,
                      write_params)
-from .targets import TARGET, TARGETS
+from .targets import TARGET, TARGETS, TUNED
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,6 +91,9 @@ class CalibrationConfig(Config):
     coarse_radius_m: float = param(10e-6, unit="m", doc="coarser radius for the size check",
                                    gt=0.0)
     rate_check: bool = param(True, doc="run the half-rate (quasi-static) check")
+    rate_seeds: tuple[int, ...] = param((1, 2, 3, 4, 5), doc="packings of the quasi-static check "
+                                        "(each test at the calibration rate and at half of it; "
+                                        f"at least {MIN_PACKINGS})", ge=0)
     size_check: bool = param(True, doc="run the coarser-particle check")
     quick: bool = param(False, doc="quick mode (small specimens, for tests and demos)")
 
@@ -96,6 +102,11 @@ class CalibrationConfig(Config):
             raise ConfigError("CalibrationConfig.seeds: give at least one packing seed")
         if len(set(self.seeds)) != len(self.seeds):
             raise ConfigError(f"CalibrationConfig.seeds = {self.seeds}: seeds must differ")
+        if self.rate_check and (len(set(self.rate_seeds)) != len(self.rate_seeds)
+                                or len(self.rate_seeds) < MIN_PACKINGS):
+            raise ConfigError(f"CalibrationConfig.rate_seeds = {self.rate_seeds}: the quasi-static "
+                              f"check needs at least {MIN_PACKINGS} distinct packings (issue #23: "
+                              "the mean over packings, judged by its standard error)")
         if any(c in self.name for c in "/\\ "):
             raise ConfigError(f"CalibrationConfig.name = {self.name!r}: no slashes or spaces")
 
@@ -281,12 +292,16 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
     props["toughness_Pa_sqrt_m"] = mean_sd([b["toughness_Pa_sqrt_m"] for b in bends])
     rate = {}
     if half:
-        rate = {
-            "compression": (comp[0]["peak_stress_Pa"],
-                            res[half["compression"].run_id]["peak_stress_Pa"]),
-            "tension": (tens[0]["peak_stress_Pa"], res[half["tension"].run_id]["peak_stress_Pa"]),
-            "bend": (bends[0]["peak_load_N"], res[half["bend"].run_id]["peak_load_N"]),
-        }
+        peak = {"compression": "peak_stress_Pa", "tension": "peak_stress_Pa", "bend": "peak_load_N"}
+        for kind, key in peak.items():
+            full_p = [res[sp.run_id][key] for sp in ver["fullrate"][kind]]
+            half_p = [res[sp.run_id][key] for sp in half[kind]]
+            chk = quasi_static_check(full_p, half_p)
+            rate[kind] = {"seeds": list(cfg.rate_seeds), "quantity": key, "peaks_full": full_p,
+                          "peaks_half": half_p, "n": chk.n, "mean_full": chk.mean_full,
+                          "mean_half": chk.mean_half, "mean_difference": chk.mean_difference,
+                          "se_difference": chk.se_difference, "relative_change":
+                          chk.relative_change, "z": chk.z, "passed": chk.passed}
     size = {}
     if coarse:
         cc, ct, cb = (res[coarse[k].run_id] for k in ("compression", "tension", "bend"))
@@ -326,7 +341,7 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
                                bend_height_m=cfg.bend_height_m,
                                bend_thickness_m=cfg.bend_thickness_m),
         yade_version=yade_version(), quick=cfg.quick,
-        all_targets_met=all(getattr(achieved, t.key).within_tolerance for t in TARGETS),
+        all_targets_met=all(getattr(achieved, t.key).within_tolerance for t in TUNED),
         wall_time_s=round(wall, 1),
         created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
     ppath = write_params(params, (Path(params_dir) / f"{cfg.name}.json") if params_dir else None)
@@ -339,7 +354,9 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
                "study": cfg.study, "results_root": str(results_root),
                "final_specs": {**{k: [sp.run_id for sp in ver[k]]
                                   for k in ("compression", "tension", "bend")},
-                               "halfrate": {k: sp.run_id for k, sp in half.items()}}}
+                               "halfrate": {k: [sp.run_id for sp in v] for k, v in half.items()},
+                               "fullrate": {k: [sp.run_id for sp in v]
+                                            for k, v in ver["fullrate"].items()}}}
     Path(results_root, cfg.study).mkdir(parents=True, exist_ok=True)
     Path(results_root, cfg.study, "summary.json").write_text(
         json.dumps(summary, indent=2, default=float))
@@ -354,26 +371,31 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
 def verification_specs(cfg: CalibrationConfig, final: MaterialConfig) -> dict[str, Any]:
     """The runs at the calibrated point ``final``.
 
-    ``compression``, ``tension``, ``bend``: one per packing seed; ``halfrate`` and
-    ``coarse``: {test: spec} on the first seed (empty when the check is off); ``all``:
-    the bends and both checks, the batch run after the optimisation.
+    ``compression``, ``tension``, ``bend``: one per packing seed; ``fullrate`` and
+    ``halfrate``: {test: [spec per rate seed]} at the calibration rate and at half of it;
+    ``coarse``: {test: spec} on the first seed (empty when a check is off); ``all``: the
+    bends and both checks, the batch run after the optimisation.
     """
     s1 = cfg.seeds[0]
     out: dict[str, Any] = {
         "compression": [compression_spec(cfg, final, s) for s in cfg.seeds],
         "tension": [tension_spec(cfg, final, s) for s in cfg.seeds],
         "bend": [bend_spec(cfg, final, s) for s in cfg.seeds],
-        "halfrate": {}, "coarse": {}}
+        "fullrate": {}, "halfrate": {}, "coarse": {}}
     if cfg.rate_check:
-        out["halfrate"] = {"compression": compression_spec(cfg, final, s1, 2.0, "-halfrate"),
-                           "tension": tension_spec(cfg, final, s1, 2.0, "-halfrate"),
-                           "bend": bend_spec(cfg, final, s1, 2.0, "-halfrate")}
+        makers = {"compression": compression_spec, "tension": tension_spec, "bend": bend_spec}
+        # the same packings at both rates (a paired check); the calibration seeds among them
+        # are the runs above, reused by identity
+        out["fullrate"] = {k: [f(cfg, final, s) for s in cfg.rate_seeds] for k, f in makers.items()}
+        out["halfrate"] = {k: [f(cfg, final, s, 2.0, "-halfrate") for s in cfg.rate_seeds]
+                           for k, f in makers.items()}
     if cfg.size_check:
         coarse = replace(final, radius_m=cfg.coarse_radius_m)
         out["coarse"] = {"compression": compression_spec(cfg, coarse, s1, tag="-coarse"),
                          "tension": tension_spec(cfg, coarse, s1, tag="-coarse"),
                          "bend": bend_spec(cfg, coarse, s1, tag="-coarse")}
-    out["all"] = out["bend"] + list(out["halfrate"].values()) + list(out["coarse"].values())
+    out["all"] = (out["bend"] + [sp for k in ("fullrate", "halfrate") for v in out[k].values()
+                                 for sp in v] + list(out["coarse"].values()))
     return out
 
 

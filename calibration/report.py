@@ -58,14 +58,19 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
         s = t.display_scale
         rows.append([t.label, f"{t.value * s:.4g} {t.display_unit}",
                      f"{a.mean * s:.4g} ± {a.sd * s:.2g}", t.error_text(a.mean), t.tol_text(),
-                     "yes" if a.within_tolerance else "NO", a.note])
+                     ("yes" if a.within_tolerance else "NO") if t.tuned
+                     else "measured, not tuned (size-dependent: make calibrate-size)", a.note])
     page.table("SPEC §1 targets, achieved mean ± sd over packings, error, tolerance",
                ["property", "target", "achieved", "error", "tolerance", "met", "reason if not"],
                rows, "targets.csv")
     for t in TARGETS:
         a = getattr(ach, t.key)
-        if not a.within_tolerance:
+        if a.within_tolerance:
+            continue
+        if t.tuned:
             page.fail(f"{t.label} misses its target: {a.note}")
+        else:
+            page.note(f"{t.label} is measured, not tuned (issue #23): {a.note}")
     page.metrics.update({t.key: getattr(ach, t.key).mean for t in TARGETS})
     page.metrics.update({f"{t.key}_sd": getattr(ach, t.key).sd for t in TARGETS})
     page.metrics["all_targets_met"] = params.all_targets_met
@@ -170,21 +175,31 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
     if summary["rate_check"]:
         page.heading("Quasi-static check: half the loading rate")
         rrows, ok = [], True
-        for kind, (a, b) in summary["rate_check"].items():
-            d = (b - a) / a
-            ok &= abs(d) < 0.02
-            rrows.append([kind, f"{a:.4g}", f"{b:.4g}", f"{100 * d:+.2f} %",
-                          "yes" if abs(d) < 0.02 else "NO"])
-        page.table("Peak at the calibration rate and at half of it (seed "
-                   f"{params.packing_seeds[0]}; stress in Pa, load in N)",
-                   ["test", "peak", "peak at half rate", "change", "< 2 %"], rrows,
-                   "rate_check.csv")
+        for kind, c in summary["rate_check"].items():
+            ok &= bool(c["passed"])
+            rrows.append([kind, c["n"], f"{c['mean_full']:.4g}", f"{c['mean_half']:.4g}",
+                          f"{100 * c['relative_change']:+.2f} %",
+                          f"{c['mean_difference']:+.3g} ± {c['se_difference']:.2g}",
+                          f"{c['z']:+.2f}", "yes" if c["passed"] else "NO"])
+        page.text("A test is quasi-static when halving its loading rate changes the mean peak "
+                  "over the packings by less than two standard errors of the paired "
+                  "differences (calibration/quasi_static.py): a rate effect smaller than the "
+                  "packings' scatter cannot be measured with them, and a per-specimen threshold "
+                  "cannot be resolved (one specimen's peak moves by several per cent with any "
+                  "change of its loading history).")
+        page.table("Mean peak over the packings at the calibration rate and at half of it "
+                   "(stress in Pa, load in N; difference ± one standard error)",
+                   ["test", "packings", "mean peak", "mean peak at half rate", "change",
+                    "difference ± SE", "z = d / SE", "|z| < 2"], rrows, "rate_check.csv")
         if not ok:
-            page.fail("a peak moved by 2 % or more when the loading rate was halved")
+            page.fail("halving the loading rate moved a mean peak by two standard errors or "
+                      "more: that test is not quasi-static at the calibration rate (more steps "
+                      "to the peak: steps_compression / steps_tension / steps_bend)")
         page.metrics["rate_check_ok"] = bool(ok)
         fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
         for kind, ax in zip(("compression", "tension", "bend"), axes):
-            for lab, r_id in (("rate", fs[kind][0]), ("half rate", fs["halfrate"][kind])):
+            for lab, r_id in (("rate", fs["fullrate"][kind][0]),
+                              ("half rate", fs["halfrate"][kind][0])):
                 h = _hist(root, study, r_id)
                 if h is None:
                     continue
@@ -197,8 +212,9 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
             ax.set_xlabel("loader deflection [um]" if kind == "bend" else f"{kind} strain [%]")
             ax.set_ylabel("load [mN]" if kind == "bend" else f"{kind} stress [MPa]")
             ax.legend()
-        page.figure(fig, "rate_check", "Curves at the calibration loading rate and at half of "
-                    "it.")
+        seed = next(iter(summary["rate_check"].values()))["seeds"][0]
+        page.figure(fig, "rate_check", f"Curves of one packing (seed {seed}) at the calibration "
+                    "loading rate and at half of it.")
         plt.close(fig)
 
     if summary["size_check"]:

@@ -209,6 +209,26 @@ def test_broyden_respects_bounds_and_reports_pinned():
     assert "cohesion_ratio" in opt.pinned()
 
 
+def test_rate_check_pairs_the_same_packings_at_both_rates():
+    """Issue #23: the quasi-static check runs every test on >= 5 packings at the calibration
+    rate and at half of it; the calibration's own packings are reused, not run twice."""
+    from calibration.harness import START, quick_config, verification_specs
+    from tbcrun.config import ConfigError
+
+    cfg = quick_config()
+    ver = verification_specs(cfg, START)
+    for kind in ("compression", "tension", "bend"):
+        full, half = ver["fullrate"][kind], ver["halfrate"][kind]
+        assert [s.config.packing_seed for s in full] == [s.config.packing_seed for s in half] \
+            == list(cfg.rate_seeds) and len(cfg.rate_seeds) >= 5
+        # the calibration seeds' full-rate runs are the calibration runs themselves
+        assert {s.run_id for s in ver[kind]} <= {s.run_id for s in full}
+        assert not {s.run_id for s in full} & {s.run_id for s in half}
+    with pytest.raises(ConfigError, match="at least 5 distinct packings"):
+        quick_config(rate_seeds=(1, 2, 3))
+    assert quick_config(rate_check=False, rate_seeds=(1,)).rate_seeds == (1,)
+
+
 # ----------------------------------------------------------------- quick calibration
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
