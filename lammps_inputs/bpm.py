@@ -1,13 +1,27 @@
-"""The bonded material of SPEC §1 on LAMMPS: ``bond_style bpm/rotational`` (issue #26, item 2).
+"""The bonded material of SPEC §1 on LAMMPS: ``bond_style bpm/rotational`` (issue #26, items 2, 3).
 
-A LAMMPS deck and data file for a bonded specimen are written into a run folder from the same
-configuration objects as the YADE scenes (:class:`yade_scripts.uniaxial_tension.TensionConfig`
-with its :class:`yade_scripts.bonded_material.MaterialConfig`, e.g. ``load_params("tbc")``),
-never by hand; the deck runs on its own (``lmp -in tension.in`` or ``mpiexec -n 2 lmp -in
-tension.in`` in that folder) or through :func:`lammps_inputs.runner.run_deck`, and
-:func:`read_tension` reads its output back. Nothing here imports YADE or ``lammps``:
-the packing comes from :mod:`geometry` (FIRE packer, :func:`geometry.columnar_layer` with one
-column) or from ``cubic_lattice`` (NumPy), the time step and bonds from NumPy/SciPy.
+LAMMPS decks and data files for the virtual tests of the calibration are written into a run
+folder from the same configuration objects as the YADE scenes, never by hand:
+
+* uniaxial tension and compression (SPEC §1 b, a) from a
+  :class:`yade_scripts.uniaxial_tension.TensionConfig` / ``CompressionConfig``
+  (:func:`write_uniaxial`, :func:`run_uniaxial`, :func:`read_uniaxial`; decks
+  ``tension.in`` / ``compression.in``): end layers as platens, the loading, stop rule and
+  E, nu fit of ``yade_scripts/uniaxial_driver.py``;
+* the notched three-point bend (SPEC §1 c) from a
+  :class:`yade_scripts.three_point_bend.BendConfig` (:func:`write_bend`, :func:`run_bend`,
+  :func:`read_bend`; deck ``bend.in``): the same notch, supports, loader, running-mean load,
+  stop rule and SENB K as ``yade_scripts/three_point_bend.py``;
+
+each with its :class:`yade_scripts.bonded_material.MaterialConfig` (e.g. ``load_params("tbc")``).
+A deck runs on its own (``lmp -in compression.in`` or ``mpiexec -n 2 lmp -in ...`` in that
+folder) or through :func:`lammps_inputs.runner.run_deck`. Nothing here imports YADE or
+``lammps``. Packings: :func:`shared_spheres` gives YADE's own specimen packing, the file
+``results/packings/<hash>.npy`` that ``yade_scripts.bonded_material.dense_packing`` wrote
+(read through that function in a child process with one YADE thread, and generated there if
+missing), so that both engines load the same spheres; :func:`specimen_spheres` gives a
+:mod:`geometry` packing (FIRE packer, one column of :func:`geometry.columnar_layer`) or the
+``cubic_lattice`` (NumPy). Time step and bonds come from NumPy/SciPy.
 
 LAMMPS model (LAMMPS 22 Jul 2025, BPM and GRANULAR packages)
 -----------------------------------------------------------
@@ -99,6 +113,7 @@ both (newton bond off) and recorded twice: records are made unique by atom pair.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass
@@ -117,6 +132,7 @@ UNBREAKABLE_TORQUE_Nm = 1e30
 #: jams at about 0.56 in a box a few diameters wide)
 SOLID_FRACTION = 0.55
 DECK, DATA, LOG, COEFFS = "tension.in", "specimen.data", "tension.log", "bond_coeffs.in"
+COMP_DECK, COMP_LOG = "compression.in", "compression.log"
 GAUGE_DUMP, BONDS_DUMP, BROKEN_DUMP, META = ("gauge.dump.gz", "bonds.dump.gz", "broken.dump",
                                              "bpm.json")
 
@@ -197,6 +213,76 @@ def specimen_spheres(cfg: UniaxialConfig) -> np.ndarray:
     return np.column_stack([layer.positions_m, layer.radii_m])
 
 
+#: the packings YADE's specimens are cut from are written once, by YADE's own code
+#: (:func:`yade_scripts.bonded_material.dense_packing`: ``randomDensePack`` with an explicit
+#: seed, cached as ``results/packings/<hash>.npy``, the hash of box, radius, spread, seed and
+#: YADE's thread count); this script reads them through that same function in a child
+#: process of the project's interpreter with one YADE thread, the count the calibration's
+#: workers use (two workers on two cores), so that a missing file is generated, and cached
+#: for both engines, exactly as a YADE run would. LAMMPS never imports YADE: the child only
+#: hands the arrays over (a temporary .npz).
+_PACKING_CHILD = """
+import json, sys
+import numpy as np
+from yade import O
+from yade_scripts.bonded_material import dense_packing
+assert int(O.numThreads) == 1, O.numThreads
+req = json.loads(sys.argv[1])
+np.savez(sys.argv[2], *[dense_packing(tuple(r[0]), r[1], r[2], int(r[3])) for r in req])
+"""
+_PACKINGS: dict[tuple, np.ndarray] = {}
+
+
+def yade_packings(requests: list[tuple[tuple[float, float, float], float, float, int]]
+                  ) -> list[np.ndarray]:
+    """The cached YADE packings (rows x, y, z, r) of ``requests`` = [(box_m, radius_m,
+    radius_spread, seed)], exactly the spheres a YADE specimen of that box is made of
+    (``dense_packing`` of the same arguments, one thread); generated and cached by YADE's
+    code where missing (one child process for all missing ones)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    keys = [(tuple(float(v) for v in box), float(r), float(sp), int(seed))
+            for box, r, sp, seed in requests]
+    todo = sorted({k for k in keys if k not in _PACKINGS})
+    if todo:
+        root = Path(__file__).resolve().parents[1]
+        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        env["PYTHONPATH"] = os.pathsep.join([str(root)] + [p for p in env.get(
+            "PYTHONPATH", "").split(os.pathsep) if p])
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "packings.npz"
+            proc = subprocess.run([sys.executable, "-c", _PACKING_CHILD, json.dumps(todo),
+                                   str(out)], cwd=root, env=env, capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise RuntimeError("the YADE packing child failed: "
+                                   + (proc.stderr.strip() or proc.stdout.strip())[-800:])
+            with np.load(out) as z:
+                for i, k in enumerate(todo):
+                    _PACKINGS[k] = z[f"arr_{i}"]
+    return [_PACKINGS[k].copy() for k in keys]
+
+
+def packing_box(cfg) -> tuple[float, float, float]:
+    """The box YADE packs the specimen of ``cfg`` in: W x W x H for a uniaxial test
+    (``build_uniaxial``), L x B x W for the notched beam (``three_point_bend.build``)."""
+    if isinstance(cfg, UniaxialConfig):
+        return (cfg.width_m, cfg.width_m, cfg.height_m)
+    return (cfg.length_m, cfg.thickness_m, cfg.height_m)
+
+
+def shared_spheres(cfg) -> np.ndarray:
+    """The spheres of the YADE specimen of ``cfg`` (a uniaxial or bend configuration): the
+    cached YADE packing of its box and seed (:func:`yade_packings`), or the simple cubic
+    lattice of ``packing = "cubic"`` (uniaxial verification)."""
+    if getattr(cfg, "packing", "random") == "cubic":
+        return specimen_spheres(cfg)
+    m = cfg.material
+    return yade_packings([(packing_box(cfg), m.radius_m, m.radius_spread, cfg.packing_seed)])[0]
+
+
 def bonded_pairs(spheres: np.ndarray, bonding_range: float, gap_m: float = 0.0) -> np.ndarray:
     """Pairs (i < j) with centre distance d < f (R1 + R2) + gap: YADE's bonding rule
     (``create_bonds``, f = ``bonding_range``), or the parallel bond's gap with f = 1."""
@@ -232,22 +318,35 @@ def _bond_types(table: np.ndarray, digits: int = 9) -> tuple[np.ndarray, np.ndar
 
 
 # ----------------------------------------------------------------------------- the deck
-def write_tension(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarray | None = None,
-                  run_steps: int | None = None, bond_record_every: int = 0) -> dict:
-    """Write the uniaxial tension test of ``cfg`` (its ``mode`` must be tension) into
-    ``folder``: data file, deck and ``bpm.json`` (what :func:`read_tension` needs).
+def write_tension(cfg: UniaxialConfig, folder: str | Path, **kw) -> dict:
+    """:func:`write_uniaxial` for a test whose ``mode`` must be tension (deck :data:`DECK`)."""
+    if cfg.mode != "tension":
+        raise ConfigError(f"{type(cfg).__name__}.mode = {cfg.mode!r}: write_tension writes "
+                          "tension; use write_uniaxial for compression")
+    return write_uniaxial(cfg, folder, **kw)
+
+
+def deck_names(mode: str) -> tuple[str, str]:
+    """(deck, log) file names of a uniaxial test in ``mode``."""
+    return (DECK, LOG) if mode == "tension" else (COMP_DECK, COMP_LOG)
+
+
+def write_uniaxial(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarray | None = None,
+                   run_steps: int | None = None, bond_record_every: int = 0) -> dict:
+    """Write the uniaxial test of ``cfg`` (tension, SPEC §1 b, or compression, SPEC §1 a,
+    from ``cfg.mode``) into ``folder``: data file, deck (:func:`deck_names`) and ``bpm.json``
+    (what :func:`read_uniaxial` needs).
 
     Loading as YADE's ``uniaxial_driver``: the particles of the end layers (``platen_layer``
-    mean diameters) are driven apart along z at +-v (ramped up linearly over
-    ``ramp_fraction`` of ``steps_to_peak``), free laterally and in rotation; the run stops
-    when sigma < ``stop_drop`` peak after the peak with bonds broken, or at ``max_strain``.
+    mean diameters) are the platens, driven along z at +-v (apart in tension, together in
+    compression; ramped up linearly over ``ramp_fraction`` of ``steps_to_peak``), free
+    laterally and in rotation (frictionless platens); the run stops when the stress in the
+    loading direction falls below ``stop_drop`` of its peak after the peak with bonds
+    broken, or at ``max_strain``.
     ``spheres``: the packing (rows x, y, z, r; default :func:`specimen_spheres`);
     ``run_steps``: stop after this many steps instead (a short elastic run);
     ``bond_record_every``: steps between bond records (default 4 x the record interval).
     Returns the specimen facts (particles, bonds, dt, rate, steps)."""
-    if cfg.mode != "tension":
-        raise ConfigError(f"{type(cfg).__name__}.mode = {cfg.mode!r}: only tension is written "
-                          "for LAMMPS so far")
     m = cfg.material
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -287,27 +386,30 @@ def write_tension(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarra
              "ramp_steps": n_ramp, "width_m": W, "height_m": H,
              "platen_bottom": int(bot.sum()), "platen_top": int(top.sum()),
              "gauge": int(gauge.sum()), "fit_lo": cfg.fit_lo, "fit_hi": cfg.fit_hi,
-             "damage_limit": cfg.damage_limit, "stop_drop": cfg.stop_drop}
+             "damage_limit": cfg.damage_limit, "stop_drop": cfg.stop_drop, "mode": cfg.mode,
+             "sign": 1.0 if cfg.mode == "tension" else -1.0,
+             "packing_sha256": hashlib.sha256(np.ascontiguousarray(sph).tobytes()).hexdigest()}
     _write_data(folder / DATA, sph, pairs, btype, len(type_table), m,
                 1 + bot + 2 * top, 1 + gauge)
     _write_coeffs(folder / COEFFS, type_table)
-    (folder / DECK).write_text(_tension_deck(cfg, facts, bot, top, gauge, dt, rate, v_end, every,
-                                             steps, n_ramp, bond_every, r0_max, kn_contact))
+    (folder / deck_names(cfg.mode)[0]).write_text(
+        _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max,
+                       kn_contact))
     (folder / META).write_text(json.dumps({"facts": facts,
                                            "type_Kr_Fcr_Fcs": type_table[:, [0, 4, 5]].tolist()},
                                           indent=1) + "\n")
     return facts
 
 
-def _write_data(path: Path, sph, pairs, btype, n_types: int, m: MaterialConfig, atype, mol
-                ) -> None:
+def _write_data(path: Path, sph, pairs, btype, n_types: int, m: MaterialConfig, atype, mol,
+                n_atom_types: int = 3) -> None:
     """LAMMPS data file: atoms (bpm/sphere: id molecule type diameter density x y z) and
     bonds (id type atom1 atom2); the coefficients of each type are in :data:`COEFFS`."""
     lo = sph[:, :3].min(0) - sph[:, 3].max()
     hi = sph[:, :3].max(0) + sph[:, 3].max()
     out = [f"LAMMPS data file: bonded specimen, {len(sph)} spheres, {len(pairs)} bpm/rotational "
            "bonds (written by lammps_inputs/bpm.py, do not edit)", "",
-           f"{len(sph)} atoms", f"{len(pairs)} bonds", "3 atom types",
+           f"{len(sph)} atoms", f"{len(pairs)} bonds", f"{n_atom_types} atom types",
            f"{n_types} bond types", ""]
     out += [f"{a:.12g} {b:.12g} {c}lo {c}hi" for a, b, c in zip(lo, hi, "xyz")]
     out += ["", "Atoms # bpm/sphere", ""]
@@ -328,20 +430,24 @@ def _write_coeffs(path: Path, type_table: np.ndarray) -> None:
     path.write_text("\n".join(out) + "\n")
 
 
-def _tension_deck(cfg, facts, bot, top, gauge, dt, rate, v_end, every, steps, n_ramp,
-                  bond_every, r0_max, kn_contact) -> str:
+def _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max,
+                   kn_contact) -> str:
     m = cfg.material
     W = cfg.width_m
     skin = 0.2 * m.radius_m
     mu = math.tan(math.radians(m.friction_deg))
-    acc = v_end / (n_ramp * dt) if n_ramp > 0 else 0.0
-    vel_now = "" if n_ramp > 0 else (f"velocity top set NULL NULL {v_end:.9g} units box\n"
-                                     f"velocity bot set NULL NULL {-v_end:.9g} units box\n")
-    return f"""# Uniaxial tension of a bonded specimen (SPEC §1 b) on LAMMPS bpm/rotational.
-# Written by lammps_inputs/bpm.py from a TensionConfig (do not edit; regenerate instead).
+    sign = facts["sign"]  # +1 tension (platens apart), -1 compression (platens together)
+    acc = sign * v_end / (n_ramp * dt) if n_ramp > 0 else 0.0
+    vel_now = "" if n_ramp > 0 else (f"velocity top set NULL NULL {sign * v_end:.9g} units box\n"
+                                     f"velocity bot set NULL NULL {-sign * v_end:.9g} units box\n")
+    deck = deck_names(cfg.mode)[0]
+    title, spec, apart = (("tension", "b", "apart") if sign > 0
+                          else ("compression", "a", "together"))
+    return f"""# Uniaxial {title} of a bonded specimen (SPEC §1 {spec}) on LAMMPS bpm/rotational.
+# Written by lammps_inputs/bpm.py from a {type(cfg).__name__} (do not edit; regenerate instead).
 # {facts['particles']} spheres, {facts['bonds']} bonds in {facts['bond_types']} bond types,
 # specimen {W:.6g} x {W:.6g} x {cfg.height_m:.6g} m, strain rate {rate:.6g} 1/s, dt {dt:.6g} s.
-# Run on its own in this folder:  lmp -in {DECK}   or   mpiexec -n 2 lmp -in {DECK}
+# Run on its own in this folder:  lmp -in {deck}   or   mpiexec -n 2 lmp -in {deck}
 # Output: the log (thermo: stress, platen positions, intact bonds), {GAUGE_DUMP} (gauge
 # particles, for the strain), {BONDS_DUMP} (bond states), {BROKEN_DUMP} (broken bonds).
 
@@ -375,14 +481,15 @@ group           gauge molecule 2
 
 # ---- integration, damping and loading. Order matters: store/force keeps the contact and
 #      bond forces before damping; damping/cundall is YADE's local damping; setforce then
-#      drives the platens along z (mass x ramp acceleration, then zero: constant speed)
+#      drives the platens {apart} along z (mass x ramp acceleration, then zero: constant
+#      speed)
 timestep        {dt:.9g}
 fix             integ all nve/bpm/sphere
 fix             fcon all store/force
 fix             damp all damping/cundall {m.damping:.9g} {m.damping:.9g}
 variable        ramp equal step<{n_ramp}
-variable        aztop atom mass*{acc:.9g}*v_ramp
-variable        azbot atom -mass*{acc:.9g}*v_ramp
+variable        aztop atom mass*({acc:.9g})*v_ramp
+variable        azbot atom -mass*({acc:.9g})*v_ramp
 fix             drivetop top setforce NULL NULL v_aztop
 fix             drivebot bot setforce NULL NULL v_azbot
 {vel_now}
@@ -397,11 +504,13 @@ variable        ztop equal xcm(top,z)
 variable        zbot equal xcm(bot,z)
 variable        intact equal c_nbsum/2
 variable        broken equal {facts['bonds']}-v_intact
+variable        sload equal {sign:g}*v_sig
 
-# ---- stop: stress below {cfg.stop_drop:g} x its peak after bonds broke, or {steps} steps
-fix             hist all vector {every} v_sig
+# ---- stop: stress in the loading direction (sload = {sign:g} sigma) below {cfg.stop_drop:g} x its
+#      peak after bonds broke, or {steps} steps
+fix             hist all vector {every} v_sload
 variable        peak equal max(f_hist)
-variable        done equal (v_peak>0)*(v_broken>0)*(v_sig<{cfg.stop_drop:.9g}*v_peak)
+variable        done equal (v_peak>0)*(v_broken>0)*(v_sload<{cfg.stop_drop:.9g}*v_peak)
 fix             stop all halt {bond_every} v_done > 0.5 error continue message yes
 
 # ---- output into this folder
@@ -431,17 +540,27 @@ dump_modify     bonds format float %.10g
 dump            broken all local {every} {BROKEN_DUMP} f_{fix_id}[1] f_{fix_id}[2] f_{fix_id}[3]"""
 
 
-def run_tension(cfg: UniaxialConfig, folder: str | Path, *, ranks: int = 1,
-                timeout_s: float = 600.0, **write_kw) -> dict[str, object]:
-    """Write the tension deck of ``cfg`` into ``folder`` (:func:`write_tension`), run it with
-    :func:`lammps_inputs.runner.run_deck` on ``ranks`` MPI ranks (log :data:`LOG` in the
-    folder) and read it back (:func:`read_tension`), with the run's wall time."""
+def run_uniaxial(cfg: UniaxialConfig, folder: str | Path, *, ranks: int = 1,
+                 timeout_s: float = 600.0, **write_kw) -> dict[str, object]:
+    """Write the uniaxial deck of ``cfg`` (tension or compression) into ``folder``
+    (:func:`write_uniaxial`), run it with :func:`lammps_inputs.runner.run_deck` on ``ranks``
+    MPI ranks (log :func:`deck_names` in the folder) and read it back
+    (:func:`read_uniaxial`), with the run's wall time."""
     from lammps_inputs.runner import run_deck
 
     folder = Path(folder)
-    write_tension(cfg, folder, **write_kw)
-    run = run_deck(folder / DECK, ranks=ranks, log=folder / LOG, timeout_s=timeout_s)
-    return {**read_tension(folder), "wall_s": run.wall_s, "ranks": ranks}
+    write_uniaxial(cfg, folder, **write_kw)
+    deck, log = deck_names(cfg.mode)
+    run = run_deck(folder / deck, ranks=ranks, log=folder / log, timeout_s=timeout_s)
+    return {**read_uniaxial(folder), "wall_s": run.wall_s, "ranks": ranks}
+
+
+def run_tension(cfg: UniaxialConfig, folder: str | Path, **kw) -> dict[str, object]:
+    """:func:`run_uniaxial` of a tension test (``cfg.mode`` must be tension)."""
+    if cfg.mode != "tension":
+        raise ConfigError(f"{type(cfg).__name__}.mode = {cfg.mode!r}: run_tension runs "
+                          "tension; use run_uniaxial for compression")
+    return run_uniaxial(cfg, folder, **kw)
 
 
 # ----------------------------------------------------------------------------- parsers
@@ -542,15 +661,19 @@ def broken_bonds(folder: str | Path) -> dict[str, object]:
             "normal_term": normal, "shear_term": shear}
 
 
-def read_tension(folder: str | Path) -> dict[str, object]:
-    """Read a finished tension run back: history (thermo and gauge strain), E and nu from the
-    linear part (:func:`yade_scripts.uniaxial_driver.elastic_constants`, the YADE rule),
-    the tensile strength (peak stress) and the broken bonds (tensile, shear)."""
+def read_uniaxial(folder: str | Path) -> dict[str, object]:
+    """Read a finished uniaxial run (tension or compression) back: history (thermo and
+    gauge strain; stress and strains > 0 in tension, as YADE's history), E and nu from the
+    linear part of the loading branch (:func:`yade_scripts.uniaxial_driver.elastic_constants`
+    on sign x stress and strains, the YADE rule), the strength (peak stress in the loading
+    direction: T or UCS) and the broken bonds (tensile, shear)."""
     folder = Path(folder)
     meta = json.loads((folder / META).read_text())
     facts = meta["facts"]
+    sign = float(facts.get("sign", 1.0))
     # the runner's log, or LAMMPS's default one of a deck run by hand in the folder
-    log = folder / LOG if (folder / LOG).is_file() else folder / "log.lammps"
+    log_name = deck_names(facts.get("mode", "tension"))[1]
+    log = folder / log_name if (folder / log_name).is_file() else folder / "log.lammps"
     th = read_thermo(log)
     gauge = _gauge_strains(folder / GAUGE_DUMP)
     steps = th["Step"].astype(int)
@@ -565,19 +688,24 @@ def read_tension(folder: str | Path) -> dict[str, object]:
             "strain_axial": eps[:, 2, 2], "strain_lateral": 0.5 * (eps[:, 0, 0] + eps[:, 1, 1]),
             "stress_Pa": stress, "broken": broken, "f_top_N": th["c_ftop"][keep],
             "f_bot_N": th["c_fbot"][keep]}
-    E, nu = elastic_constants(stress, hist["strain_axial"], hist["strain_lateral"],
-                              facts["fit_lo"], facts["fit_hi"], broken, facts["bonds"],
-                              facts["damage_limit"])
-    ipk = int(np.argmax(stress))
+    E, nu = elastic_constants(sign * stress, sign * hist["strain_axial"],
+                              sign * hist["strain_lateral"], facts["fit_lo"], facts["fit_hi"],
+                              broken, facts["bonds"], facts["damage_limit"])
+    ipk = int(np.argmax(sign * stress))
     bb = broken_bonds(folder)
-    return {"history": hist, "peak_stress_Pa": float(stress[ipk]),
-            "peak_strain_platen": float(hist["strain_platen"][ipk]), "young_Pa": E,
-            "poisson": nu, "bonds_initial": facts["bonds"],
+    return {"history": hist, "peak_stress_Pa": float(sign * stress[ipk]),
+            "peak_strain_platen": float(sign * hist["strain_platen"][ipk]), "young_Pa": E,
+            "poisson": nu, "bonds_initial": facts["bonds"], "n_particles": facts["particles"],
+            "mode": facts.get("mode", "tension"),
             "bonds_intact": int(th["v_intact"][-1]), "broken_tensile": bb["tensile"],
             "broken_shear": bb["shear"], "broken_unrecorded": bb["unrecorded"],
             "broken_recorded": int(len(bb["pairs"])), "steps": int(steps[-1]), **{
                 k: facts[k] for k in ("particles", "bonds_per_particle", "dt_s",
                                       "strain_rate_1_per_s")}}
+
+
+#: the tension reader of item 2 (a tension folder is a uniaxial folder)
+read_tension = read_uniaxial
 
 
 def _gauge_strains(path: Path) -> dict[int, np.ndarray]:
@@ -601,3 +729,237 @@ def _gauge_strains(path: Path) -> dict[int, np.ndarray]:
         return {}
     x0 = frames[min(frames)]
     return {s: affine_strain(x0, x) for s, x in frames.items()}
+
+
+# ----------------------------------------------------------------------------- notched bend
+BEND_DECK, BEND_LOG = "bend.in", "bend.log"
+
+
+def notch_cut(sph: np.ndarray, pairs: np.ndarray, x_mid: float, z_top: float) -> np.ndarray:
+    """Bonds of the notch (YADE's ``three_point_bend.build``): those whose centres lie on
+    both sides of x = ``x_mid`` with their midpoint below z = ``z_top``; a boolean mask."""
+    x1, x2 = sph[pairs[:, 0], 0], sph[pairs[:, 1], 0]
+    zm = 0.5 * (sph[pairs[:, 0], 2] + sph[pairs[:, 1], 2])
+    return ((x1 - x_mid) * (x2 - x_mid) < 0) & (zm < z_top)
+
+
+def _nearest(x: np.ndarray, layer: np.ndarray, x_line: float, d: float) -> np.ndarray:
+    """YADE's support/loader rule: the particles of ``layer`` within half a diameter of the
+    line, or within a quarter diameter of the nearest one (a mask)."""
+    cand = np.flatnonzero(layer)
+    out = np.zeros(len(x), bool)
+    if len(cand) == 0:
+        return out
+    dist = np.abs(x[cand] - x_line)
+    out[cand[dist <= max(0.5 * d, dist.min() + 0.25 * d)]] = True
+    return out
+
+
+def write_bend(cfg, folder: str | Path, *, spheres: np.ndarray | None = None,
+               max_steps: int | None = None, bond_record_every: int = 0) -> dict:
+    """Write the notched three-point bend (SENB, SPEC §1 c) of a
+    :class:`yade_scripts.three_point_bend.BendConfig` into ``folder`` (deck :data:`BEND_DECK`,
+    data, coefficients, ``bpm.json``), as YADE's ``three_point_bend``: beam L x B x W, notch
+    a = ``notch_ratio`` W by the bonds left out across mid-span below a (:func:`notch_cut`),
+    supports = the bottom-layer particles nearest x = L/2 -+ S/2 (z fixed, the left one also
+    x), loader = the top-layer particles nearest mid-span (z velocity -v ramped over
+    ``ramp_fraction``, x and y free), rotations free, Cundall damping ``cfg.damping``; load
+    P = (sum Fz loader - sum Fz supports)/2 as a running mean over ``smooth`` records; the run
+    stops on YADE's rule (P < stop_drop P_max beyond 1.5 x the peak deflection, or, unless
+    ``whole_tail``, P < 0.8 P_max beyond 2.5 x it; or at ``max_deflection_ratio`` W), checked
+    every record by a loop of one-record runs. ``spheres``: the packing (default
+    :func:`shared_spheres`); ``max_steps``: a shorter run."""
+    m = cfg.material
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    sph = shared_spheres(cfg) if spheres is None else np.asarray(spheres, float)
+    pairs = bonded_pairs(sph, m.bonding_range)
+    L, B, W = cfg.length_m, cfg.thickness_m, cfg.height_m
+    x, z, r = sph[:, 0], sph[:, 2], sph[:, 3]
+    zmin, zmax = (z - r).min(), (z + r).max()
+    xm = 0.5 * L
+    cut = notch_cut(sph, pairs, xm, zmin + cfg.notch_m)
+    pairs = pairs[~cut]
+    co = bond_coefficients(m, sph[pairs[:, 0], 3], sph[pairs[:, 1], 3])
+    btype, type_table = _bond_types(co.table())
+    dt = m.dt_safety * stable_time_step(sph, pairs, co, m.density_kg_m3)
+    d = 2.0 * m.radius_m
+    bottom, top = (z - r) < zmin + d, (z + r) > zmax - d
+    sup_l = _nearest(x, bottom, xm - 0.5 * cfg.span_m, d)
+    sup_r = _nearest(x, bottom, xm + 0.5 * cfg.span_m, d)
+    loader = _nearest(x, top, xm, d)
+    if not (sup_l.any() and sup_r.any() and loader.any()):
+        raise ConfigError("beam too small: no particles found for a support or the loader")
+    atype = np.ones(len(sph), int)
+    atype[sup_l], atype[sup_r], atype[loader] = 2, 3, 4
+    guess = cfg.peak_deflection_guess_m
+    speed = cfg.speed_m_per_s or guess / (cfg.steps_to_peak * dt)
+    every = cfg.record_every or max(5, int(guess / (speed * dt)) // 400)
+    n_max = int(cfg.max_deflection_ratio * W / (speed * dt)) + every
+    if max_steps:
+        n_max = int(max_steps)
+    chunks = -(-n_max // every)
+    n_ramp = int(round(cfg.ramp_fraction * guess / (speed * dt)))
+    bond_every = bond_record_every or 4 * every
+    mass = m.density_kg_m3 * 4.0 / 3.0 * math.pi * r**3
+    z0 = float(np.sum(mass[loader] * z[loader]) / np.sum(mass[loader]))
+    r0_max = float(np.max(np.linalg.norm(sph[pairs[:, 0], :3] - sph[pairs[:, 1], :3], axis=1)))
+    facts = {"particles": int(len(sph)), "bonds": int(len(pairs)), "notch_bonds_cut": int(cut.sum()),
+             "bond_types": int(len(type_table)), "bonds_per_particle": 2.0 * len(pairs) / len(sph),
+             "dt_s": dt, "speed_m_per_s": speed, "record_every": every,
+             "bond_record_every": bond_every, "max_steps": chunks * every, "ramp_steps": n_ramp,
+             "span_m": cfg.span_m, "thickness_m": B, "height_m": W, "notch_m": cfg.notch_m,
+             "supports": int(sup_l.sum() + sup_r.sum()), "loader": int(loader.sum()),
+             "smooth": cfg.smooth, "stop_drop": cfg.stop_drop, "whole_tail": cfg.whole_tail,
+             "mode": "bend",
+             "packing_sha256": hashlib.sha256(np.ascontiguousarray(sph).tobytes()).hexdigest()}
+    _write_data(folder / DATA, sph, pairs, btype, len(type_table), m, atype,
+                np.ones(len(sph), int), n_atom_types=4)
+    _write_coeffs(folder / COEFFS, type_table)
+    skin = 0.2 * m.radius_m
+    mu = math.tan(math.radians(m.friction_deg))
+    kn_contact = m.young_Pa * m.radius_m
+    acc = speed / (n_ramp * dt) if n_ramp > 0 else 0.0
+    vel_now = "" if n_ramp > 0 else f"velocity loader set NULL NULL {-speed:.9g} units box\n"
+    tail = "0" if cfg.whole_tail else "1"
+    deck = f"""# Notched three-point bend (SENB, SPEC §1 c) of a bonded beam on LAMMPS bpm/rotational.
+# Written by lammps_inputs/bpm.py from a {type(cfg).__name__} (do not edit; regenerate instead).
+# {facts['particles']} spheres, {facts['bonds']} bonds ({facts['notch_bonds_cut']} cut by the notch),
+# beam {L:.6g} x {B:.6g} x {W:.6g} m, span {cfg.span_m:.6g} m, notch {cfg.notch_m:.6g} m,
+# loader speed {speed:.6g} m/s, dt {dt:.6g} s.
+# Run on its own in this folder:  lmp -in {BEND_DECK}   or   mpiexec -n 2 lmp -in {BEND_DECK}
+
+units           si
+dimension       3
+boundary        m m m
+atom_style      bpm/sphere
+newton          on off
+comm_modify     vel yes cutoff {1.05 * r0_max + 2 * skin:.9g}
+neighbor        {skin:.9g} bin
+neigh_modify    every 1 delay 0 check yes
+
+# ---- the beam (atom type 1 body, 2 left support, 3 right support, 4 loader); the notch is
+#      the bonds left out of the data file
+special_bonds   lj 0 1 1 coul 1 1 1
+read_data       {DATA}
+bond_style      bpm/rotational smooth no store/local brk {bond_every} id1 id2 time
+include         {COEFFS}
+pair_style      granular
+pair_coeff      * * hooke {kn_contact:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn_contact:.9g} 0.0 {mu:.9g} damping mass_velocity
+
+group           supl type 2
+group           supr type 3
+group           sup type 2 3
+group           loader type 4
+
+# ---- supports fixed in z (left one also in x), loader driven down (z only), Cundall
+#      damping {cfg.damping:g} (the bend's quasi-static damping), forces kept before damping
+timestep        {dt:.9g}
+fix             integ all nve/bpm/sphere
+fix             fcon all store/force
+fix             damp all damping/cundall {cfg.damping:.9g} {cfg.damping:.9g}
+variable        ramp equal step<{n_ramp}
+variable        az atom -mass*({acc:.9g})*v_ramp
+fix             fixl supl setforce 0.0 NULL 0.0
+fix             fixr supr setforce NULL NULL 0.0
+fix             drive loader setforce NULL NULL v_az
+{vel_now}
+# ---- load P = (sum Fz loader - sum Fz supports)/2, its running mean over {cfg.smooth} records,
+#      loader deflection, intact bonds
+compute         fload loader reduce sum f_fcon[3]
+compute         fsup sup reduce sum f_fcon[3]
+compute         nb all nbond/atom
+compute         nbsum all reduce sum c_nb
+variable        raw equal 0.5*(c_fload-c_fsup)
+fix             pavg all ave/time {every} 1 {every} v_raw ave window {cfg.smooth}
+variable        load equal f_pavg
+variable        defl equal {z0:.15g}-xcm(loader,z)
+variable        intact equal c_nbsum/2
+variable        broken equal {facts['bonds']}-v_intact
+
+thermo_style    custom step time v_raw f_pavg v_defl v_intact ke
+thermo_modify   norm no format float %.15g lost error
+thermo          {every}
+{record_commands(bond_every)}
+
+# ---- one record per run; YADE's stop rule checked after each
+variable        pk equal 0
+variable        dpk equal 0
+variable        newpk equal v_load>v_pk
+variable        stop equal (v_pk>0)*(v_broken>0)*((v_load<{cfg.stop_drop:.9g}*v_pk)*(v_defl>1.5*v_dpk)+{tail}*(v_load<0.8*v_pk)*(v_defl>2.5*v_dpk))
+variable        n loop {chunks}
+label           chunk
+run             {every} pre no post no
+if              "${{newpk}} > 0" then "variable pk equal $(v_load:%.15g)" "variable dpk equal $(v_defl:%.15g)"
+if              "${{stop}} > 0" then "jump SELF finish"
+next            n
+jump            SELF chunk
+label           finish
+# ---- on to the next bond record, so that the broken bonds of the last interval are written
+variable        nxt equal ceil(step/{bond_every})*{bond_every}
+run             ${{nxt}} upto post no
+"""
+    (folder / BEND_DECK).write_text(deck)
+    (folder / META).write_text(json.dumps({"facts": facts,
+                                           "type_Kr_Fcr_Fcs": type_table[:, [0, 4, 5]].tolist()},
+                                          indent=1) + "\n")
+    return facts
+
+
+def read_bend(folder: str | Path) -> dict[str, object]:
+    """Read a finished bend run back: load-deflection history up to the record where YADE's
+    rule stops (the deck checks the same rule; the records after it, up to the next bond
+    record, are dropped), P_max, K_Ic = P_max S/(B W^1.5) f(a/W)
+    (:func:`tbc_analysis.analytic.toughness.senb_toughness`) and the broken bonds."""
+    import warnings
+
+    from tbc_analysis.analytic.toughness import senb_toughness
+
+    folder = Path(folder)
+    facts = json.loads((folder / META).read_text())["facts"]
+    log = folder / BEND_LOG if (folder / BEND_LOG).is_file() else folder / "log.lammps"
+    th = read_thermo(log)
+    every = facts["record_every"]
+    steps = th["Step"].astype(int)
+    keep = (steps % every == 0) & (steps > 0)
+    load, defl = th["f_pavg"][keep], th["v_defl"][keep]
+    broken = facts["bonds"] - th["v_intact"][keep]
+    # YADE's rule, record by record (the deck ran it too; this drops the extra records)
+    pk, ipk, end = 0.0, 0, len(load)
+    for i, (p, dd, b) in enumerate(zip(load, defl, broken)):
+        if p > pk:
+            pk, ipk = p, i
+        if (pk > 0 and i > ipk and b > 0
+                and ((p < facts["stop_drop"] * pk and dd > 1.5 * defl[ipk])
+                     or (not facts["whole_tail"] and p < 0.8 * pk and dd > 2.5 * defl[ipk]))):
+            end = i + 1
+            break
+    sl = slice(0, end)
+    hist = {"step": steps[keep][sl], "t_s": th["Time"][keep][sl], "deflection_m": defl[sl],
+            "load_N": load[sl], "load_raw_N": th["v_raw"][keep][sl], "broken": broken[sl]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        K = float(senb_toughness(pk, facts["span_m"], facts["thickness_m"], facts["height_m"],
+                                 facts["notch_m"]))
+    bb = broken_bonds(folder)
+    return {"history": hist, "peak_load_N": float(pk),
+            "deflection_at_peak_m": float(defl[ipk]) if len(defl) else 0.0,
+            "toughness_Pa_sqrt_m": K, "n_particles": facts["particles"],
+            "bonds_initial": facts["bonds"], "notch_bonds_cut": facts["notch_bonds_cut"],
+            "bonds_intact": int(th["v_intact"][-1]), "broken_tensile": bb["tensile"],
+            "broken_shear": bb["shear"], "broken_unrecorded": bb["unrecorded"],
+            "broken_recorded": int(len(bb["pairs"])), "steps": int(steps[-1]),
+            "post_peak_reached": bool(end < len(load)), "dt_s": facts["dt_s"],
+            "speed_m_per_s": facts["speed_m_per_s"], "mode": "bend"}
+
+
+def run_bend(cfg, folder: str | Path, *, ranks: int = 1, timeout_s: float = 600.0,
+             **write_kw) -> dict[str, object]:
+    """Write (:func:`write_bend`), run (:func:`lammps_inputs.runner.run_deck`) and read back
+    (:func:`read_bend`) the notched bend of ``cfg``, with the run's wall time."""
+    from lammps_inputs.runner import run_deck
+
+    folder = Path(folder)
+    write_bend(cfg, folder, **write_kw)
+    run = run_deck(folder / BEND_DECK, ranks=ranks, log=folder / BEND_LOG, timeout_s=timeout_s)
+    return {**read_bend(folder), "wall_s": run.wall_s, "ranks": ranks}

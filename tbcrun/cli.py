@@ -61,6 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--scheduler", help="Dask scheduler address (with --executor dask)")
     r.add_argument("--force", action="store_true",
                    help="rerun finished runs (earlier results are kept under attempts/)")
+    r.add_argument("--report-only", action="store_true",
+                   help="run nothing: write the report from the runs that have finished (a "
+                        "partial report of a long study; unfinished runs are listed)")
     r.add_argument("--rerun", action="append", default=[], metavar="GLOB",
                    help="rerun the finished runs whose name (or id) matches GLOB (e.g. 'impact-*'), "
                         "keeping earlier results under attempts/; repeatable")
@@ -93,10 +96,15 @@ def main(argv: list[str] | None = None) -> int:
         outcomes = run_study(study, cfg, results_root=args.results, reports_root=args.reports,
                              executor=args.executor, workers=args.workers,
                              scheduler=args.scheduler, force=args.force, rerun=args.rerun,
-                             report_slug=slug)
+                             report_slug=slug, report_only=args.report_only)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if args.report_only:   # unfinished runs are expected there; only failures count
+        for o in outcomes:
+            if o.status in ("missing", "running"):
+                print(f"[{study.name}] not finished: {o.spec.name} ({o.status})", file=sys.stderr)
+        outcomes = [o for o in outcomes if o.status not in ("missing", "running")]
     failed = [o for o in outcomes if not o.ok]
     print(f"[{study.name}] report: {args.reports / slug / 'index.html'}", file=sys.stderr)
     if failed:

@@ -40,7 +40,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from .config import Config, ConfigError, from_mapping, merge, to_dict
 from .report import ReportPage
-from .runs import DONE, FAILED, RunFolder, RunSpec, execute_run
+from .runs import DONE, FAILED, MISSING, RUNNING, RunFolder, RunSpec, execute_run
 
 EXECUTORS = ("processes", "dask", "inline")
 
@@ -320,16 +320,30 @@ def run_study(
     rerun: Sequence[str] = (),
     report_slug: str | None = None,
     stream=None,
+    report_only: bool = False,
 ) -> list[RunOutcome]:
-    """Execute the design matrix of ``study`` for ``cfg`` and write its report page."""
+    """Execute the design matrix of ``study`` for ``cfg`` and write its report page.
+
+    ``report_only``: run nothing, touch no run folder, and write the page from the runs that
+    have finished (a partial report of a long study, while its runs go on or after a stop);
+    the unfinished ones are listed as such on the page, not as failures.
+    """
     results_root, reports_root = Path(results_root), Path(reports_root)
     specs = study.design(cfg)
     ids = [s.run_id for s in specs]
     if len(set(ids)) != len(ids):
         raise ValueError(f"study {study.name}: design matrix has duplicate runs {ids}")
-    batch = run_specs(study.name, study.execute, specs, results_root, executor=executor,
-                      workers=workers, scheduler=scheduler, force=force,
-                      rerun=rerun, progress=Progress(study.name, len(specs), stream))
+    if report_only:
+        if force or rerun:
+            raise ConfigError(f"{study.name}: --report-only runs nothing; it cannot be combined "
+                              "with --force or --rerun")
+        batch = Batch()
+        batch.reused = {s.run_id for s in specs
+                        if RunFolder(results_root, study.name, s).state() == DONE}
+    else:
+        batch = run_specs(study.name, study.execute, specs, results_root, executor=executor,
+                          workers=workers, scheduler=scheduler, force=force,
+                          rerun=rerun, progress=Progress(study.name, len(specs), stream))
     outcomes = []
     for spec in specs:
         folder = RunFolder(results_root, study.name, spec)
@@ -339,16 +353,25 @@ def run_study(
         outcomes.append(RunOutcome(spec, folder, state, spec.run_id in batch.reused,
                                    batch.walls.get(spec.run_id),
                                    folder.metrics() if state == DONE else {}, err))
-    write_report(study, cfg, outcomes, reports_root, report_slug or study.name)
+    write_report(study, cfg, outcomes, reports_root, report_slug or study.name,
+                 partial=report_only)
     return outcomes
 
 
 def write_report(study: Study, cfg: Config, outcomes: list[RunOutcome],
-                 reports_root: Path, slug: str) -> ReportPage:
+                 reports_root: Path, slug: str, partial: bool = False) -> ReportPage:
+    """The study's page from ``outcomes``; with ``partial`` (``--report-only``) the runs not
+    started or still running are noted as unfinished, and only failed runs count as failures."""
     page = ReportPage(reports_root, slug, study.title)
     if study.description:
         page.text(study.description)
-    failed = [o for o in outcomes if not o.ok]
+    unfinished = [o for o in outcomes if partial and o.status in (MISSING, RUNNING)]
+    if unfinished:
+        page.note(f"Partial report (--report-only): {len(unfinished)} of {len(outcomes)} runs "
+                  "not finished (" + ", ".join(f"{o.spec.name} {o.status}" for o in unfinished)
+                  + "); every number below is over the finished runs only.")
+    skip = {o.spec.run_id for o in unfinished}
+    failed = [o for o in outcomes if not o.ok and o.spec.run_id not in skip]
     for o in failed:
         page.fail(f"run {o.spec.run_id} {o.status}: {o.error or 'no error text'} "
                   f"(see {o.folder.path}/meta.json)")

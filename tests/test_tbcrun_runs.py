@@ -342,3 +342,26 @@ def test_an_unreaped_dead_worker_holds_no_run_folder():
     finally:
         live.kill()
         live.wait()
+
+
+def test_report_only_runs_nothing_and_reports_the_finished_runs(tmp_path):
+    """A partial report of a long study: finished runs reported, a live one left alone and
+    listed as unfinished, a missing one listed, nothing executed or archived."""
+    import os
+
+    _run(tmp_path, Toy(xs=(1.0, 2.0)))
+    live = RunFolder(tmp_path / "results", "toy", design(Toy(xs=(4.0,)))[0])
+    meta = live.begin()
+    meta["pid"] = os.getppid()   # a live process (not this one) is running x4
+    live._write("meta.json", meta)
+    CALLS.clear()
+    out = _run(tmp_path, Toy(xs=(1.0, 2.0, 4.0, 5.0)), report_only=True)
+    assert CALLS == []
+    assert [o.status for o in out] == [DONE, DONE, RUNNING, "missing"]
+    assert live.state() == RUNNING and not (live.path / "attempts").exists()
+    metrics = json.loads((tmp_path / "reports" / "toy" / "metrics.json").read_text())
+    assert metrics["sum"] == 1.0 + 4.0                      # the finished runs only
+    page = (tmp_path / "reports" / "toy" / "index.html").read_text()
+    assert "Partial report" in page and "x4 running" in page and "x5 missing" in page
+    with pytest.raises(Exception, match="runs nothing"):
+        _run(tmp_path, Toy(), report_only=True, force=True)
