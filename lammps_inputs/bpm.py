@@ -378,7 +378,6 @@ def write_uniaxial(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarr
     steps = int(run_steps) if run_steps else max_steps
     steps = -(-steps // bond_every) * bond_every
     r0_max = float(np.max(np.linalg.norm(sph[pairs[:, 0], :3] - sph[pairs[:, 1], :3], axis=1)))
-    kn_contact = m.young_Pa * m.radius_m
     facts = {"particles": int(len(sph)), "bonds": int(len(pairs)),
              "bond_types": int(len(type_table)), "bonds_per_particle": 2.0 * len(pairs) / len(sph),
              "dt_s": dt, "strain_rate_1_per_s": rate, "v_end_m_per_s": v_end,
@@ -393,8 +392,7 @@ def write_uniaxial(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarr
                 1 + bot + 2 * top, 1 + gauge)
     _write_coeffs(folder / COEFFS, type_table)
     (folder / deck_names(cfg.mode)[0]).write_text(
-        _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max,
-                       kn_contact))
+        _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max))
     (folder / META).write_text(json.dumps({"facts": facts,
                                            "type_Kr_Fcr_Fcs": type_table[:, [0, 4, 5]].tolist()},
                                           indent=1) + "\n")
@@ -430,12 +428,41 @@ def _write_coeffs(path: Path, type_table: np.ndarray) -> None:
     path.write_text("\n".join(out) + "\n")
 
 
-def _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max,
-                   kn_contact) -> str:
-    m = cfg.material
-    W = cfg.width_m
+def _model_lines(m: MaterialConfig, r0_max: float, bond_every: int, what: str) -> str:
+    """The deck lines every bonded test shares: units, atom style, neighbours, the data file,
+    bpm/rotational with its coefficients file and the granular contacts of unbonded pairs."""
     skin = 0.2 * m.radius_m
     mu = math.tan(math.radians(m.friction_deg))
+    kn = m.young_Pa * m.radius_m
+    return f"""# ---- units, particles with orientation, bonds that can break (newton off for bonds)
+units           si
+dimension       3
+boundary        m m m
+atom_style      bpm/sphere
+newton          on off
+comm_modify     vel yes cutoff {1.05 * r0_max + 2 * skin:.9g}
+neighbor        {skin:.9g} bin
+neigh_modify    every 1 delay 0 check yes
+
+# ---- the {what} and its bonds; bonded material: bpm/rotational, the coefficients of each bond
+#      type in {COEFFS}; broken bonds go to fix 'brk' (atom ids and the step of the break)
+special_bonds   lj 0 1 1 coul 1 1 1
+read_data       {DATA}
+bond_style      bpm/rotational smooth no store/local brk {bond_every} id1 id2 time
+include         {COEFFS}
+
+# ---- contacts of unbonded (and broken) pairs: linear spring, Coulomb friction
+#      (kn = E R, kt = ks/kn kn, mu = tan {m.friction_deg:g} deg); bonded pairs excluded
+pair_style      granular
+pair_coeff      * * hooke {kn:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn:.9g} 0.0 {mu:.9g} damping mass_velocity
+
+"""
+
+
+def _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every, r0_max
+                   ) -> str:
+    m = cfg.material
+    W = cfg.width_m
     sign = facts["sign"]  # +1 tension (platens apart), -1 compression (platens together)
     acc = sign * v_end / (n_ramp * dt) if n_ramp > 0 else 0.0
     vel_now = "" if n_ramp > 0 else (f"velocity top set NULL NULL {sign * v_end:.9g} units box\n"
@@ -451,30 +478,7 @@ def _uniaxial_deck(cfg, facts, dt, rate, v_end, every, steps, n_ramp, bond_every
 # Output: the log (thermo: stress, platen positions, intact bonds), {GAUGE_DUMP} (gauge
 # particles, for the strain), {BONDS_DUMP} (bond states), {BROKEN_DUMP} (broken bonds).
 
-# ---- units, particles with orientation, bonds that can break (newton off for bonds)
-units           si
-dimension       3
-boundary        m m m
-atom_style      bpm/sphere
-newton          on off
-comm_modify     vel yes cutoff {1.05 * r0_max + 2 * skin:.9g}
-neighbor        {skin:.9g} bin
-neigh_modify    every 1 delay 0 check yes
-
-# ---- the specimen (atom type 1 body, 2 bottom end layer, 3 top end layer; molecule 2 =
-#      gauge) and its bonds; bonded material: bpm/rotational, the coefficients of each bond
-#      type in {COEFFS}; broken bonds go to fix 'brk' (atom ids and the step of the break)
-special_bonds   lj 0 1 1 coul 1 1 1
-read_data       {DATA}
-bond_style      bpm/rotational smooth no store/local brk {bond_every} id1 id2 time
-include         {COEFFS}
-
-# ---- contacts of unbonded (and broken) pairs: linear spring, Coulomb friction
-#      (kn = E R, kt = ks/kn kn, mu = tan {m.friction_deg:g} deg); bonded pairs excluded
-pair_style      granular
-pair_coeff      * * hooke {kn_contact:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn_contact:.9g} 0.0 {mu:.9g} damping mass_velocity
-
-# ---- groups: end layers (platens), gauge (middle half, for the strain)
+{_model_lines(m, r0_max, bond_every, 'specimen (atom type 1 body, 2 bottom end layer, 3 top end layer; molecule 2 = gauge)')}# ---- groups: end layers (platens), gauge (middle half, for the strain)
 group           bot type 2
 group           top type 3
 group           gauge molecule 2
@@ -816,9 +820,6 @@ def write_bend(cfg, folder: str | Path, *, spheres: np.ndarray | None = None,
     _write_data(folder / DATA, sph, pairs, btype, len(type_table), m, atype,
                 np.ones(len(sph), int), n_atom_types=4)
     _write_coeffs(folder / COEFFS, type_table)
-    skin = 0.2 * m.radius_m
-    mu = math.tan(math.radians(m.friction_deg))
-    kn_contact = m.young_Pa * m.radius_m
     acc = speed / (n_ramp * dt) if n_ramp > 0 else 0.0
     vel_now = "" if n_ramp > 0 else f"velocity loader set NULL NULL {-speed:.9g} units box\n"
     tail = "0" if cfg.whole_tail else "1"
@@ -829,25 +830,7 @@ def write_bend(cfg, folder: str | Path, *, spheres: np.ndarray | None = None,
 # loader speed {speed:.6g} m/s, dt {dt:.6g} s.
 # Run on its own in this folder:  lmp -in {BEND_DECK}   or   mpiexec -n 2 lmp -in {BEND_DECK}
 
-units           si
-dimension       3
-boundary        m m m
-atom_style      bpm/sphere
-newton          on off
-comm_modify     vel yes cutoff {1.05 * r0_max + 2 * skin:.9g}
-neighbor        {skin:.9g} bin
-neigh_modify    every 1 delay 0 check yes
-
-# ---- the beam (atom type 1 body, 2 left support, 3 right support, 4 loader); the notch is
-#      the bonds left out of the data file
-special_bonds   lj 0 1 1 coul 1 1 1
-read_data       {DATA}
-bond_style      bpm/rotational smooth no store/local brk {bond_every} id1 id2 time
-include         {COEFFS}
-pair_style      granular
-pair_coeff      * * hooke {kn_contact:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn_contact:.9g} 0.0 {mu:.9g} damping mass_velocity
-
-group           supl type 2
+{_model_lines(m, r0_max, bond_every, 'beam (atom type 1 body, 2 left support, 3 right support, 4 loader; the notch: the bonds left out of the data file)')}group           supl type 2
 group           supr type 3
 group           sup type 2 3
 group           loader type 4
