@@ -901,7 +901,7 @@ def read_bend(folder: str | Path) -> dict[str, object]:
     folder = Path(folder)
     facts = json.loads((folder / META).read_text())["facts"]
     log = folder / BEND_LOG if (folder / BEND_LOG).is_file() else folder / "log.lammps"
-    th = read_thermo(log)
+    th = _loop_thermo(log)
     every = facts["record_every"]
     steps = th["Step"].astype(int)
     keep = (steps % every == 0) & (steps > 0)
@@ -934,6 +934,36 @@ def read_bend(folder: str | Path) -> dict[str, object]:
             "broken_recorded": int(len(bb["pairs"])), "steps": int(steps[-1]),
             "post_peak_reached": bool(end < len(load)), "dt_s": facts["dt_s"],
             "speed_m_per_s": facts["speed_m_per_s"], "mode": "bend"}
+
+
+def _loop_thermo(log: Path) -> dict[str, np.ndarray]:
+    """The thermo rows of a deck that loops over short ``run ... pre no`` commands (no
+    ``Per MPI rank memory`` line before their tables, so :func:`read_thermo` sees only the
+    first): every row under a header line equal to the first table's, one per step."""
+    lines = log.read_text(errors="replace").splitlines()
+    head = next((ln.split() for ln in lines if ln.split()[:1] == ["Step"]), None)
+    if head is None:
+        return {}
+    rows, seen, inside = [], set(), False
+    for ln in lines:
+        parts = ln.split()
+        if parts == head:
+            inside = True
+            continue
+        if ln.startswith("Loop time") or ln.startswith("WARNING"):
+            inside = False
+            continue
+        if inside and len(parts) == len(head):
+            try:
+                vals = [float(v) for v in parts]
+            except ValueError:
+                inside = False
+                continue
+            if vals[0] not in seen:
+                seen.add(vals[0])
+                rows.append(vals)
+    a = np.asarray(rows, float).reshape(-1, len(head))
+    return {name: a[:, k] for k, name in enumerate(head)}
 
 
 def run_bend(cfg, folder: str | Path, *, ranks: int = 1, timeout_s: float = 600.0,

@@ -282,8 +282,25 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
     else:
         props["toughness_Pa_sqrt_m"] = (float("nan"), float("nan"))
     wall = time.perf_counter() - t0
-    lammps_cpu = sum(float((runner.folder(sp).meta or {}).get("wall_time_s") or 0.0)
-                     for sp in _all_specs(cfg, history, final_specs))
+    metas = [runner.folder(sp).meta or {} for sp in _all_specs(cfg, history, final_specs)]
+    lammps_cpu = sum(float(mt.get("wall_time_s") or 0.0) for mt in metas)
+    bend_s = sum(float((runner.folder(sp).meta or {}).get("wall_time_s") or 0.0)
+                 for sp in final_specs.get("bend", []))
+    # the runs' own clock, whichever call computed them (a rerun reuses them): the span of
+    # the optimisation from its first run's start to its last run's end, and each
+    # iteration's summed run time
+    metas = [json.loads((runner.root / study / rid / "meta.json").read_text())
+             for h in history for rid in h["run_ids"]]
+    starts = [mt["started"] for mt in metas if mt.get("started")]
+    ends = [mt["finished"] for mt in metas if mt.get("finished")]
+    span = ((_dt.datetime.fromisoformat(max(ends)) - _dt.datetime.fromisoformat(min(starts))
+             ).total_seconds() if starts and ends else wall)
+    run_s = 0.0
+    for h in history:
+        run_s += sum(float((runner.root / study / rid / "meta.json").is_file() and json.loads(
+            (runner.root / study / rid / "meta.json").read_text()).get("wall_time_s") or 0.0)
+            for rid in h["run_ids"])
+        h["run_time_s"] = run_s
     # ---------------------------------------------------------------- YADE beside it
     yade_runs = yade_reference(cfg, results_root=results_root, bend=True, run_missing=yade,
                                stream=stream)
@@ -327,7 +344,9 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
                "final_specs": {k: [sp.run_id for sp in v] for k, v in final_specs.items()},
                "bpm_coefficients_equal_radii": {n: float(getattr(co, n)[0])
                                                 for n in co.NAMES},
-               "wall_time_s": wall, "lammps_run_s": lammps_cpu,
+               "wall_time_s": wall, "lammps_run_s": lammps_cpu, "runs_span_s": span, "bend_run_s": bend_s,
+               "runs_first_started": min(starts) if starts else None,
+               "runs_last_finished": max(ends) if ends else None,
                "evaluations_computed": runner.computed, "evaluations_reused": runner.reused,
                "params_file": str(ppath), "notes": notes}
     Path(results_root, study).mkdir(parents=True, exist_ok=True)
@@ -542,10 +561,11 @@ def write_report(summary: dict[str, Any], params: CalibratedParams,
                       f"{mm['tensile_strength_Pa'] / 1e6:.4g}", f"{mm['cohesion_Pa'] / 1e6:.4g}",
                       f"{p['young_Pa'][0] / 1e9:.4g}", f"{p['poisson'][0]:.4f}",
                       f"{p['ucs_Pa'][0] / 1e6:.4g}", f"{p['tensile_strength_Pa'][0] / 1e6:.4g}",
-                      f"{h['elapsed_s']:.0f}"])
-    page.table("Iterations: parameters and mean properties over the packings",
+                      f"{h['run_time_s']:.0f}"])
+    page.table("Iterations: parameters and mean properties over the packings; run time: the "
+               "LAMMPS run time summed up to that iteration",
                ["it", "E_c [GPa]", "ks/kn", "sigma_t [MPa]", "c [MPa]", "E [GPa]", "nu",
-                "UCS [MPa]", "T [MPa]", "elapsed [s]"], hrows, "history.csv")
+                "UCS [MPa]", "T [MPa]", "run time [s]"], hrows, "history.csv")
     page.text(
         f"{summary['iterations']} iteration(s), "
         + ("converged (E, nu, UCS, T within tolerance)" if summary["converged"]
@@ -554,9 +574,13 @@ def write_report(summary: dict[str, Any], params: CalibratedParams,
            "tolerance smallest); the compressive peak of these 270-particle specimens on bpm "
            "jumps by ~10 % between nearby parameter points (seed 1: c/sigma_t 1.78 -> 421 MPa, "
            "1.79 -> 507 MPa), a noise of the mean over 3 packings larger than the 3 % "
-           "tolerance, which the Broyden steps then chase") + f"; wall time "
-        f"{summary['wall_time_s']:.0f} s, LAMMPS run time summed over the evaluated tests "
-        f"{summary['lammps_run_s']:.0f} s ({summary['evaluations_computed']} computed, "
+           "tolerance, which the Broyden steps then chase") + "; wall time "
+        f"of the optimisation {summary['runs_span_s']:.0f} s from its first LAMMPS run's start to "
+        f"its last run's end ({summary['runs_first_started']} to "
+        f"{summary['runs_last_finished']}), the bends {summary['bend_run_s']:.0f} s of runs; "
+        f"LAMMPS run time summed over the evaluated tests {summary['lammps_run_s']:.0f} s "
+        f"(this call: "
+        f"{summary['wall_time_s']:.0f} s, {summary['evaluations_computed']} runs computed, "
         f"{summary['evaluations_reused']} reused from results/{summary['study']}/). Start: "
         "tbc.json with c/sigma_t = 1.5; initial Jacobian the YADE harness's with "
         "d ln UCS/d ln(c/sigma_t) = 2.4 and d ln T/d ln(c/sigma_t) = 0.08 from a seed-1 sweep "
