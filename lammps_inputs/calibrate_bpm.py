@@ -29,13 +29,20 @@ The same harness as ``calibration/`` (``python -m calibration run``), on the oth
   and specs, taken from any finished run folder under ``results/calibration*/`` with the same
   record (config, seed), else run through ``calibration.harness.Runner`` (study
   ``calibration``, one worker, one YADE thread: the harness's own final-point folders);
-* **output**: ``calibration/params/tbc-lammps.json`` (``--quick``: ``results/calibration-lammps-
-  quick/tbc-lammps-quick.json``), ``results/calibration-lammps*/summary.json`` and the page
-  ``reports/calibration-lammps/index.html``: achieved E, nu, UCS, T, K of both engines with
-  their scatter over the packings in one table, the optimisation history, and the
-  stress-strain curves of both engines overlaid.
+* **stop**: as the harness, when E, nu, UCS and T are all within tolerance, or at
+  ``max_iterations``; then (unlike the harness, which keeps the last point) the calibrated
+  point is the iterate nearest the targets (the smallest largest |error| / tolerance): the bpm
+  compressive peak of a 270-sphere specimen jumps by ~10 % between nearby points (its sd over
+  the 3 packings is ~11 %, against YADE's 0.6 %), a noise the Broyden steps chase;
+* **output**: the parameter file ``results/calibration-lammps[-quick]/tbc-lammps[-quick].json``
+  (the format of ``calibration/params/tbc.json``; ``--params-dir calibration/params`` puts it
+  beside YADE's), ``results/calibration-lammps*/summary.json`` and the page
+  ``reports/calibration-lammps[-quick]/index.html``: achieved E, nu, UCS, T, K of both engines
+  with their scatter over the packings in one table, the calibrated parameters and bpm
+  coefficients, the stress-strain and load-deflection curves of both engines overlaid, the
+  broken bonds, the optimisation history.
 
-CLI: ``.venv/bin/python -m lammps_inputs.calibrate_bpm [--quick] [--no-bend]``.
+CLI: ``.venv/bin/python -m lammps_inputs.calibrate_bpm [--quick] [--no-bend] [--no-yade]``.
 
 Why the start and the Jacobian differ from YADE's (measured on seed 1, tbc.json with only
 c/sigma_t changed, 60 um specimens): UCS 1503 MPa at c/sigma_t = 6.27 (still rising at the
@@ -47,6 +54,17 @@ c/sigma_t is far higher, and falls steeply with it (d ln UCS / d ln(c/sigma_t) ~
 and 2, against 0.8 in YADE's Jacobian); T feels the shear term too (~0.08). The start is
 therefore tbc.json with c/sigma_t = 1.5 (between the sweep's 1 and 2), E_c, ks/kn, sigma_t
 unchanged.
+
+Measured 2026-12-18 (full mode, seeds 1, 2, 3, 60 um specimens, one LAMMPS rank, while two
+YADE studies held both cores): 10 iterations, not converged (UCS), 328 s from the first to
+the last run of the optimisation (60 LAMMPS tests, 3-7 s each), bends 103 s. Calibrated point
+(iteration 7): E_c 56.03 GPa, ks/kn 0.2088, sigma_t 39.1 MPa, c 66.24 MPa (c/sigma_t 1.69);
+mean ± sd over the packings, LAMMPS against YADE at tbc.json: E 39.99 ± 2.3 / 40.01 ± 2.2 GPa,
+nu 0.2003 ± 0.0091 / 0.1997 ± 0.0089, UCS 529.5 ± 56 / 504.5 ± 2.9 MPa (+3.8 %, outside the
+3 % tolerance), T 22.32 ± 0.41 / 22.26 ± 0.58 MPa, K 0.168 ± 0.063 / 0.186 ± 0.090 MPa m^0.5.
+Two of the three LAMMPS beams (seeds 1, 3) carry load again after their first cracks and
+reach the 2 % deflection limit without the stop rule's drop (uncapped bond moments, the
+effect YADE's moment cap removes): their K is the load on that reloading branch.
 """
 from __future__ import annotations
 
@@ -472,6 +490,19 @@ def write_report(summary: dict[str, Any], params: CalibratedParams,
                       f"tolerance {t.tol_text()}) after {summary['iterations']} iterations")
         elif not t.tuned and a.note:
             page.note(f"{t.label} (LAMMPS): {a.note}")
+    root = Path(summary["results_root"]) / summary["study"]
+    unfinished = [seeds[i] for i, rid in enumerate(summary["final_specs"].get("bend", []))
+                  if not _metrics(root / rid).get("post_peak_reached", True)]
+    if unfinished:
+        page.note(
+            f"LAMMPS notched beam, seed(s) {', '.join(map(str, unfinished))}: the load rose "
+            "again after the first cracks and the run reached the deflection limit (2 % of W) "
+            "without the stop rule's drop, so its P_max (and K) is the load on that reloading "
+            "branch, not a first-crack peak: bpm/rotational bond moments are elastic up to "
+            "breaking, while YADE caps them at eta R |Fn| (eta = 1) precisely because uncapped "
+            "moments let a notched beam carry load after its first cracks "
+            "(calibration/README.md, section 1).")
+    page.metrics["lammps_bend_without_drop"] = unfinished
     for k, (mean, sd) in summary["properties"].items():
         page.metrics[f"lammps_{k}"], page.metrics[f"lammps_{k}_sd"] = mean, sd
     for k, (mean, sd) in summary["yade_properties"].items():
@@ -508,7 +539,6 @@ def write_report(summary: dict[str, Any], params: CalibratedParams,
                  f"{co['Fcs']:.5g}"]], "bpm_coefficients.csv")
 
     # ---- curves, both engines overlaid
-    root = Path(summary["results_root"]) / summary["study"]
     kinds = [k for k in ("compression", "tension", "bend")
              if k in summary["final_specs"] or any(summary["yade_runs"].get(k) or [])]
     fig, axes = plt.subplots(1, len(kinds), figsize=(5 * len(kinds), 4), squeeze=False)
