@@ -24,8 +24,17 @@ TBC = load_params("tbc").material
 
 
 def test_module_imports_neither_yade_nor_lammps():
-    # bpm is imported above with the project's modules; none of them pulled YADE or lammps in
-    assert "yade" not in sys.modules and "lammps" not in sys.modules
+    # bpm and calibrate_bpm with the project's modules they import pull neither YADE nor
+    # lammps in: checked in a fresh interpreter (in a whole test session another test file
+    # may already have imported YADE into this one)
+    import subprocess
+    from pathlib import Path
+
+    code = ("import sys; import lammps_inputs.bpm, lammps_inputs.calibrate_bpm; "
+            "print('yade' in sys.modules, 'lammps' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parents[1],
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
 
 
 def test_cohfrict_mapping_against_hand_values():

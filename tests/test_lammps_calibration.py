@@ -13,6 +13,7 @@ import html
 import json
 import math
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -65,7 +66,16 @@ def test_lammps_reads_the_packing_file_yade_cut_its_specimen_from():
     assert path.is_file()
     assert np.array_equal(sph, np.load(path))
     assert 240 < len(sph) < 300  # the calibration specimen (~270 spheres)
-    assert "yade" not in sys.modules  # read in a child process
+    # read in a child process: a fresh interpreter that calls it never imports YADE itself
+    # (checked apart from this test session, whose other tests may have imported YADE)
+    code = ("import sys; from lammps_inputs import bpm; "
+            "from yade_scripts.uniaxial_compression import CompressionConfig; "
+            "from yade_scripts.params_file import load_params; "
+            "n = len(bpm.shared_spheres(CompressionConfig(material=load_params('tbc').material)));"
+            " print(n, 'yade' in sys.modules, 'lammps' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == [str(len(sph)), "False", "False"]
 
 
 # ----------------------------------------------------------------- the quick calibration
