@@ -133,8 +133,12 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
     np.save(ctx.outdir / "energy_J.npy", energy)
     steady = x > out["first_contact_travel_m"] + 0.25 * run_cfg.travel_m
     try:
-        period = float(dominant_period(out["t_s"][steady], fx[steady]))
-    except ValueError as exc:  # too short a window for a period
+        # the samples are uniform in travel except the last, a partial interval where the
+        # stroke ends: resample the window onto a uniform grid of the same count
+        t_w = out["t_s"][steady]
+        t_u = np.linspace(t_w[0], t_w[-1], t_w.size) if t_w.size else t_w
+        period = float(dominant_period(t_u, np.interp(t_u, t_w, fx[steady])))
+    except ValueError as exc:  # too short a window, or no force at all (the tool in air)
         ctx.log(f"no dominant period: {exc}")
         period = float("nan")
     chips = out["chips"]

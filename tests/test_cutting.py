@@ -65,6 +65,33 @@ def test_quick_cut_conserves_bonds_and_mass(tmp_path, interface):
 
 
 @pytest.mark.yade
+def test_boundary_walls_touch_the_layer_without_overlap(tmp_path):
+    """side_walls and end_wall: facets in the planes of the outermost particle surfaces (y
+    faces; the leading x face, the one the tool moves towards), so no wall starts loaded."""
+    from yade import O
+
+    from yade_scripts.cutting import build
+
+    cfg = quick_config(side_walls=True, end_wall=True, vtk_every_m=0.0)
+    scene = build(cfg, tmp_path)
+    lay = scene["layer"]
+    pos, r = lay.positions_m, lay.radii_m
+    verts = [np.array([O.bodies[i].state.pos + O.bodies[i].shape.vertices[k] for k in range(3)])
+             for i in scene["wall_ids"]]
+    assert len(verts) == 6                                  # two facets per wall
+    planes = sorted({("x", round(v[0, 0], 12)) if np.ptp(v[:, 0]) < 1e-12 else
+                     ("y", round(v[0, 1], 12)) for v in verts})
+    assert planes == sorted([("x", round(float(np.min(pos[:, 0] - r)), 12)),
+                             ("y", round(float(np.min(pos[:, 1] - r)), 12)),
+                             ("y", round(float(np.max(pos[:, 1] + r)), 12))])
+    O.step()
+    walls = set(scene["wall_ids"])
+    loaded = [i for i in O.interactions if i.isReal and (i.id1 in walls or i.id2 in walls)
+              and i.geom.penetrationDepth > 1e-9 * cfg.radius_m]
+    assert not loaded
+
+
+@pytest.mark.yade
 def test_calibrated_cohfrict_cut_conserves_bonds(tmp_path):
     from yade_scripts.cutting import run
 

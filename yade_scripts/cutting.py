@@ -109,6 +109,9 @@ class CuttingConfig(ColumnarScene, Config):
     side_walls: bool = param(False, doc="frictionless walls on the y faces: a mirror plane each "
                              "side, so a row of ny columns stands for the inside of a wide "
                              "cut (the reduced model's slab)", record_default=False)
+    end_wall: bool = param(False, doc="a frictionless wall on the leading x face (the end the "
+                           "tool moves towards): the coating goes on beyond the modelled length, "
+                           "so the layer ahead is supported instead of free", record_default=False)
 
     def inputs(self) -> dict:
         """The calibrated material this scene reads (part of the run's identity)."""
@@ -241,7 +244,8 @@ def tool_material(mat_cfg, young_factor: float, friction: float):
 
 
 def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
-    """Two fixed frictionless walls (two facets each) on the layer's y faces; returns their ids.
+    """Fixed frictionless walls (two facets each) on the layer's y faces (``side_walls``) and
+    on its leading x face (``end_wall``); returns their ids.
 
     A frictionless wall is the boundary condition of a mirror plane (no normal
     displacement, no shear traction): a row of columns between two of them is a slice of
@@ -262,9 +266,16 @@ def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
     y_lo = float(np.min(layer.positions_m[:, 1] - layer.radii_m))
     y_hi = float(np.max(layer.positions_m[:, 1] + layer.radii_m))
     wall_mat = O.materials.append(tool_material(mat_cfg, cfg.tool_young_factor, 0.0))
+    quads = []
+    if cfg.side_walls:
+        quads += [((x0, y, z0), (x1, y, z0), (x1, y, z1), (x0, y, z1)) for y in (y_lo, y_hi)]
+    if cfg.end_wall:
+        # the leading face: the tool moves along -x, so the coating ahead ends at its smallest x
+        x = float(np.min(layer.positions_m[:, 0] - layer.radii_m))
+        ya, yb = y_lo - pad, y_hi + pad
+        quads.append(((x, ya, z0), (x, yb, z0), (x, yb, z1), (x, ya, z1)))
     ids = []
-    for y in (y_lo, y_hi):
-        a, b, c, d = (x0, y, z0), (x1, y, z0), (x1, y, z1), (x0, y, z1)
+    for a, b, c, d in quads:
         for tri in ((a, b, c), (a, c, d)):
             ids.append(O.bodies.append(utils.facet(tri, material=wall_mat, fixed=True)))
     return ids
@@ -319,7 +330,7 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     tool_ids = O.bodies.append(ymport.stl(str(stl), material=tool_mat))
     for i in tool_ids:
         O.bodies[i].state.vel = (-cfg.speed_m_per_s, 0, 0)
-    wall_ids = side_walls(cfg, layer, mat_cfg) if cfg.side_walls else []
+    wall_ids = side_walls(cfg, layer, mat_cfg) if cfg.side_walls or cfg.end_wall else []
     collider = next(e for e in O.engines if "Collider" in type(e).__name__)
     loop = next(e for e in O.engines if type(e).__name__ == "InteractionLoop")
     collider.boundDispatcher.functors = list(collider.boundDispatcher.functors) + [Bo1_Facet_Aabb()]
