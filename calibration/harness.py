@@ -180,11 +180,16 @@ def bend_spec(cfg: CalibrationConfig, m: MaterialConfig, seed: int, rate_factor:
 
 # ------------------------------------------------------------------ execution
 class Runner:
-    """Runs batches of specs in parallel processes, reusing finished run folders."""
+    """Runs batches of specs in parallel processes, reusing finished run folders.
+
+    ``execute``: the function that runs one virtual test in its run folder (default: YADE's
+    :func:`calibration.evaluate.evaluate`; the LAMMPS calibration passes its own)."""
 
     def __init__(self, study: str, results_root: Path, executor: str = "processes",
-                 workers: int | None = None, stream=None):
+                 workers: int | None = None, stream=None, execute=None, engine: str = ""):
         self.study, self.root = study, Path(results_root)
+        self.execute = execute or evaluate
+        self.engine = engine   # prefixes the failure message ("LAMMPS ")
         self.executor = executor
         self.workers = workers or max(1, min(2, os.cpu_count() or 1))
         self.stream = stream or sys.stderr
@@ -196,13 +201,13 @@ class Runner:
     def run(self, specs: list[RunSpec]) -> list[dict[str, Any]]:
         """Metrics of every spec (in order); raises if a run failed."""
         uniq = {s.run_id for s in specs}
-        batch = run_specs(self.study, evaluate, specs, self.root, executor=self.executor,
+        batch = run_specs(self.study, self.execute, specs, self.root, executor=self.executor,
                           workers=self.workers,
                           progress=Progress(self.study, len(uniq), self.stream))
         self.computed += batch.computed
         self.reused += len(batch.reused)
         if batch.errors:
-            raise RuntimeError("virtual test(s) failed: " + "; ".join(
+            raise RuntimeError(f"{self.engine}virtual test(s) failed: " + "; ".join(
                 f"{k}: {v}" for k, v in batch.errors.items()))
         return [self.folder(s).metrics() for s in specs]
 

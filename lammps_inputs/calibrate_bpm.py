@@ -90,7 +90,6 @@ from calibration.params import (Achieved, AchievedProperty, CalibratedParams, Sp
 from calibration.targets import TARGET, TARGETS, TUNED
 from tbcrun.config import replace, to_dict
 from tbcrun.runs import RunContext, RunSpec
-from tbcrun.study import Progress, run_specs
 from yade_scripts.params_file import load_params
 from yade_scripts.three_point_bend import BendConfig
 from yade_scripts.uniaxial_driver import UniaxialConfig
@@ -152,24 +151,13 @@ def evaluate(cfg, ctx: RunContext) -> dict[str, Any]:
 
 
 class LammpsRunner(Runner):
-    """The harness's :class:`calibration.harness.Runner` (run folders reused, failures
-    raised) with the LAMMPS :func:`evaluate`, one run at a time (inline: one LAMMPS process,
-    on one rank). ``Runner.run`` hard-wires the YADE ``calibration.evaluate.evaluate``; an
-    ``execute`` argument there would make this override unnecessary."""
+    """The harness's :class:`calibration.harness.Runner` (run folders reused, failures raised)
+    with the LAMMPS :func:`evaluate`, one run at a time (inline: one LAMMPS process, on one
+    rank)."""
 
     def __init__(self, study: str, results_root: Path, stream=None):
-        super().__init__(study, results_root, "inline", 1, stream)
-
-    def run(self, specs: list[RunSpec]) -> list[dict[str, Any]]:
-        batch = run_specs(self.study, evaluate, specs, self.root, executor="inline",
-                          progress=Progress(self.study, len({s.run_id for s in specs}),
-                                            self.stream))
-        self.computed += batch.computed
-        self.reused += len(batch.reused)
-        if batch.errors:
-            raise RuntimeError("LAMMPS virtual test(s) failed: " + "; ".join(
-                f"{k}: {v}" for k, v in batch.errors.items()))
-        return [self.folder(s).metrics() for s in specs]
+        super().__init__(study, results_root, "inline", 1, stream, execute=evaluate,
+                         engine="LAMMPS ")
 
 
 # ------------------------------------------------------------------ the YADE side
