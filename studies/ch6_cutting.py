@@ -36,6 +36,22 @@ without lateral bonds: once the row holds together the force is set by the cut, 
 bridges.  The factor is a modelling input the SPEC does not fix; ``interface_factor``
 moves it.
 
+Over 100 µm past contact (2026-12-18, packing 0) the lateral bonds at 0.1 do not stop the
+row from going: the walled slab peaks at 0.586 N and then every column comes off its root
+(2,970 of 3,078 particles removed by 36 µm of travel, F_x = 0 after), and the full 8 x 6
+model does the same per unit width (ch6-fidelity's page).  The SPEC leaves the coating's
+leading face free, so the layer ahead of the tool is held only by its base.  Supporting that
+face (``CuttingConfig.end_wall``: the coating goes on beyond the modelled 400 µm) raises the
+first peak 6.5-fold, to 3.75 N with the lateral bonds at 0.1 and 3.97 N with the columns
+fully bonded (75-79 kN/m; F_x / (width x depth) = 3.0-3.2 GPa, the hardness H = 3.3 GPa), and
+the layer then shatters: 520 and 516 chips, 2,240 and 1,119 particles removed, F_x = 0 after
+25 µm of travel.  Neither is a steady cut.  Both are brittle-mode removal far beyond the
+nominal depth, as d = 25 µm is 36 x the Griffith d_c = 0.70 µm, and the 400 µm layer is too
+short to reach the intact material a steady state needs.  Fragments leave the shattering
+layer at up to 370 m/s at the same physical time whether dt is 1.2 or 0.6 sqrt(m/Σk), so
+the blow-up guard judges a fast particle by the energy the tool has put in, not by the tool
+speed alone (:func:`yade_scripts.cutting.run`).
+
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
 the loop's state are saved in the run folder, and a study started again after a kill

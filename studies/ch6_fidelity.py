@@ -45,9 +45,24 @@ slab's band, x100 six (the chips' inertia x N holds them to the coating, so more
 break and the tool pushes harder), although the removed mass barely changes.  The
 walled slab at mass 1 scatters widely over one column width of travel: two packings
 shed the first column's top as one chunk of about 370 particles at a first peak of
-0.16 N, the third broke it up (0.45 N, 3,317 tensile breaks).  The full 8 x 6 reference
-(about 1.5 h a run at dt 1.2 on an idle core, 3 packings) was not run: whether the walled
-slab equals it is still open.
+0.16 N, the third broke it up (0.45 N, 3,317 tensile breaks).
+
+With lateral bonds (``interface="weak"``, 0.1; 2026-12-18, same machine under load 2-5): the
+walled slab (packing 0, 100 µm past contact, 1,275 s) peaks at 0.586 N (11.7 kN/m) at first
+contact, and then every column comes off its root: 8 chunks of about one column each (34
+chips, 2,970 of its 3,078 particles removed, 2,317 tensile and 2,647 shear breaks, all before
+36 µm of travel); the tool touches nothing after that.  The full 8 x 6 model does the same,
+per unit width: first peaks 3.85 and 4.13 N (12.8 and 13.8 kN/m, packings 0 and 1), 12,780 and
+13,906 tensile breaks by 9.5 µm of travel, F_x down to 0.02-0.03 N by 27 µm.  So the slab
+reproduces the reference's first peak within 10 %, but over the SPEC scene both cut nothing
+past the first column: a 400 µm layer with a free leading end, held only by its base, gives
+way as a whole before a chip forms (the crushing force at 25 µm, about UCS x depth per unit
+width, exceeds what the columns' roots hold in bending and shear).  The two reference runs
+were stopped at steps 25,986 / 78,732 and 17,184 / 77,061 (checkpoints kept in their run
+folders: ``make ch6-fidelity`` resumes them); their rate was 6.5-10 steps/s (1.2-1.9e5
+particle-steps/s) on a shared core, about 2.2 h a run.  ``CuttingConfig.end_wall`` (a
+frictionless wall on the leading face: the coating goes on) is the candidate cure, see
+``studies/ch6_cutting.py``.
 """
 from __future__ import annotations
 

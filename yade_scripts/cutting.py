@@ -468,11 +468,23 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     vtk_every = (max(1, int(round(cfg.vtk_every_m / cfg.speed_m_per_s / O.dt)))
                  if cfg.vtk_every_m > 0 else 0)
     # YADE has no domain: debris thrown off by the tool flies freely.  A blow-up shows
-    # as NaN, as speeds far above the tool's or as kinetic energy the tool never put in.
+    # as NaN or as kinetic energy the tool never put in (check_energy).  A fast particle is
+    # not one by itself: with the leading face supported (end_wall) a fragment crushed under
+    # the tool's flank leaves at 200-370 m/s, 100-185 x the tool speed, at the same
+    # physical time whether dt is 1.2 or 0.6 sqrt(m/Σk) (measured 2026-12-18), i.e. a
+    # physical event, not a numerical one.  So a particle is too fast only where its own
+    # kinetic energy (at the lightest particle's mass, a lower bound) exceeds what the
+    # energy check allows the whole coating.
     box_min, box_max = layer.box_min_m - 1.0, layer.box_max_m + 1.0
-    v_max_allowed = 100.0 * cfg.speed_m_per_s
     mass_total = float(sum(O.bodies[i].state.mass for i in ids))
+    mass_min = float(min(O.bodies[i].state.mass for i in ids))
     energy_floor_J = 0.5 * mass_total * (0.01 * cfg.speed_m_per_s) ** 2
+
+    def v_max_allowed(work_in_J: float) -> float:
+        """Speed [m/s] no particle reaches without energy growth: the tool speed x 100, or
+        the speed at which the lightest particle alone holds the energy check's bound."""
+        bound = ENERGY_GROWTH_LIMIT * max(work_in_J, 0.0) + energy_floor_J
+        return max(100.0 * cfg.speed_m_per_s, math.sqrt(2.0 * bound / mass_min))
     st = {"rec": {k: [] for k in ("t_s", "travel_m", "force_x_N", "force_z_N", "tensile",
                                   "shear")},
           "frames": 0, "step": 0, "work_in_J": 0.0, "kinetic_max_J": 0.0,
@@ -515,11 +527,12 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         if len(rec["t_s"]) % 20 == 0:
             bm.check_stable(ids, box_min, box_max, 0.0)
             kinetic, v_max = particle_motion(ids)
-            if v_max > v_max_allowed:
+            if v_max > v_max_allowed(st["work_in_J"]):
                 raise bm.UnstableRun(
-                    f"particle speed {v_max:.3g} m/s exceeds 100 x the tool speed at step "
-                    f"{O.iter}: the contact exploded; lower dt_safety (dt = {O.dt:.3e} s) or "
-                    "tool_young_factor")
+                    f"particle speed {v_max:.3g} m/s at step {O.iter} exceeds both 100 x the "
+                    "tool speed and the speed at which one particle would hold more kinetic "
+                    f"energy than the tool has put in ({st['work_in_J']:.3e} J): the contact "
+                    f"exploded; lower dt_safety (dt = {O.dt:.3e} s) or tool_young_factor")
             st["kinetic_max_J"] = max(st["kinetic_max_J"], kinetic)
             check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
             estimate = bm.stable_time_step(ids)
