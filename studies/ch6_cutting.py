@@ -45,8 +45,10 @@ face (``CuttingConfig.end_wall``: the coating goes on beyond the modelled 400 µ
 first peak 6.5-fold, to 3.75 N with the lateral bonds at 0.1 and 3.97 N with the columns
 fully bonded (75-79 kN/m; F_x / (width x depth) = 3.0-3.2 GPa, the hardness H = 3.3 GPa), and
 the layer then shatters: 520 and 516 chips, 2,240 and 1,119 particles removed, F_x = 0 after
-25 µm of travel.  Neither is a steady cut.  Both are brittle-mode removal far beyond the
-nominal depth, as d = 25 µm is 36 x the Griffith d_c = 0.70 µm, and the 400 µm layer is too
+25 µm of travel.  At 5 µm the same holds: 0.437 N free (2,980 particles removed, F_x = 0
+after 36 µm), 1.27 N supported (218 chips, 1,239 particles, F_x = 0 after 20 µm).  Neither
+is a steady cut.  Both are brittle-mode removal far beyond the
+nominal depth, as d = 5 and 25 µm are 7 and 36 x the Griffith d_c = 0.70 µm, and the 400 µm layer is too
 short to reach the intact material a steady state needs.  Fragments leave the shattering
 layer at up to 370 m/s at the same physical time whether dt is 1.2 or 0.6 sqrt(m/Σk), so
 the blow-up guard judges a fast particle by the energy the tool has put in, not by the tool
