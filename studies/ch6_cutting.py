@@ -47,9 +47,16 @@ fully bonded (75-79 kN/m; F_x / (width x depth) = 3.0-3.2 GPa, the hardness H = 
 the layer then shatters: 520 and 516 chips, 2,240 and 1,119 particles removed, F_x = 0 after
 25 µm of travel.  At 5 µm the same holds: 0.437 N free (2,980 particles removed, F_x = 0
 after 36 µm), 1.27 N supported (218 chips, 1,239 particles, F_x = 0 after 20 µm).  Neither
-is a steady cut.  Both are brittle-mode removal far beyond the
-nominal depth, as d = 5 and 25 µm are 7 and 36 x the Griffith d_c = 0.70 µm, and the 400 µm layer is too
-short to reach the intact material a steady state needs.  Fragments leave the shattering
+is a steady cut, and the supported layer does not shatter from the impact: at 1 m/s (rho c v =
+15 MPa, below T) it peaks at 3.75 N as at 2 m/s (31 MPa), the breaks growing with the force
+(1,222 at 1.1 N, 6,703 at 3.75 N).  The row fails as a structure: the supported row carries
+the push to the wall through its section, 3.75-3.97 N / (150 x 50 µm) = 500-530 MPa, the
+UCS (510 MPa); the free row gives way at its roots.  A local damping of 0.2 in place of 0.05
+(3.82 N, 381 chips) and a layer twice as long (16 columns: 2.66 N, 12,486 tensile breaks,
+3,733 of 6,173 particles removed) change neither.  Both depths are 7 and 36 x the Griffith d_c = 0.70 µm; what
+makes a chip form ahead of the tool before the row fails as a whole is the open question of
+the next step (the coating's strength ratio UCS/T = 23 puts the crushing stress under the tool,
+about H, far above what the layer carries in bending, shear or compression).  Fragments leave the shattering
 layer at up to 370 m/s at the same physical time whether dt is 1.2 or 0.6 sqrt(m/Σk), so
 the blow-up guard judges a fast particle by the energy the tool has put in, not by the tool
 speed alone (:func:`yade_scripts.cutting.run`).
