@@ -48,7 +48,7 @@ the layer then shatters: 520 and 516 chips, 2,240 and 1,119 particles removed, F
 25 µm of travel.  At 5 µm the same holds: 0.437 N free (2,980 particles removed, F_x = 0
 after 36 µm), 1.27 N supported (218 chips, 1,239 particles, F_x = 0 after 20 µm).  Neither
 is a steady cut, and the supported layer does not shatter from the impact: at 1 m/s (rho c v =
-15 MPa, below T) it peaks at 3.75 N as at 2 m/s (31 MPa), the breaks growing with the force
+15 MPa, below T) it peaks at 3.75 N and at 0.5 m/s at 4.01 N, as at 2 m/s (31 MPa), the breaks growing with the force
 (1,222 at 1.1 N, 6,703 at 3.75 N).  The row fails as a structure: the supported row carries
 the push to the wall through its section, 3.75-3.97 N / (150 x 50 µm) = 500-530 MPa, the
 UCS (510 MPa); the free row gives way at its roots.  A local damping of 0.2 in place of 0.05
