@@ -53,13 +53,14 @@ is a steady cut, and the supported layer does not shatter from the impact: at 1 
 the push to the wall through its section, 3.75-3.97 N / (150 x 50 µm) = 500-530 MPa, the
 UCS (510 MPa); the free row gives way at its roots.  A local damping of 0.2 in place of 0.05
 (3.82 N, 381 chips) and a layer twice as long (16 columns: 2.66 N, 12,486 tensile breaks,
-3,733 of 6,173 particles removed) change neither.  Both depths are 7 and 36 x the Griffith d_c = 0.70 µm; what
+3,733 of 6,173 particles removed) change neither.  Both depths are 7 and 36 x the
+Griffith d_c = 0.70 µm; what
 makes a chip form ahead of the tool before the row fails as a whole is the open question of
 the next step (the coating's strength ratio UCS/T = 23 puts the crushing stress under the tool,
-about H, far above what the layer carries in bending, shear or compression).  Fragments leave the shattering
-layer at up to 370 m/s at the same physical time whether dt is 1.2 or 0.6 sqrt(m/Σk), so
-the blow-up guard judges a fast particle by the energy the tool has put in, not by the tool
-speed alone (:func:`yade_scripts.cutting.run`).
+about H, far above what the layer carries in bending, shear or compression).  Fragments
+leave the shattering layer at up to 370 m/s at the same physical time whether dt is 1.2 or
+0.6 sqrt(m/Σk), so the blow-up guard judges a fast particle by the energy the tool has put
+in (:func:`yade_scripts.cutting.check_energy`), not by the tool speed.
 
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and

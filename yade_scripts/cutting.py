@@ -399,18 +399,22 @@ def particle_motion(ids: list[int]) -> tuple[float, float]:
     return e, math.sqrt(v2_max)
 
 
-def check_energy(kinetic_J: float, work_in_J: float, floor_J: float, step: int) -> None:
+def check_energy(kinetic_J: float, work_in_J: float, floor_J: float, step: int,
+                 v_max_m_per_s: float | None = None) -> None:
     """Energy balance of the cut: the tool's work on the coating ``work_in_J`` (∫F_x dx)
     is stored as elastic and kinetic energy or dissipated, so the kinetic energy can never
     exceed it; ``ENERGY_GROWTH_LIMIT`` times the work (plus ``floor_J`` for the start of
-    the stroke) is the threshold of a run that creates energy, i.e. an unstable step."""
+    the stroke) is the threshold of a run that creates energy, i.e. an unstable step.
+    ``v_max_m_per_s``, the largest particle speed, is named in the message."""
     if kinetic_J > ENERGY_GROWTH_LIMIT * max(work_in_J, 0.0) + floor_J:
         from yade_scripts import bonded_material as bm
 
         raise bm.UnstableRun(
             f"energy growth at step {step}: kinetic energy {kinetic_J:.3e} J exceeds "
             f"{ENERGY_GROWTH_LIMIT:g} x the tool's work on the coating ({work_in_J:.3e} J), "
-            "which no stable step can give: lower dt_safety (or tool_young_factor)")
+            "which no stable step can give"
+            + (f" (fastest particle {v_max_m_per_s:.3g} m/s)" if v_max_m_per_s is not None else "")
+            + ": lower dt_safety (or tool_young_factor)")
 
 
 def check_time_step(dt_s: float, estimate_s: float, step: int) -> None:
@@ -472,19 +476,12 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     # not one by itself: with the leading face supported (end_wall) a fragment crushed under
     # the tool's flank leaves at 200-370 m/s, 100-185 x the tool speed, at the same
     # physical time whether dt is 1.2 or 0.6 sqrt(m/Σk) (measured 2026-12-18), i.e. a
-    # physical event, not a numerical one.  So a particle is too fast only where its own
-    # kinetic energy (at the lightest particle's mass, a lower bound) exceeds what the
-    # energy check allows the whole coating.
+    # physical event, not a numerical one.  A particle too fast to be physical holds more
+    # kinetic energy than the tool has put in, which check_energy already refuses, so the
+    # largest speed only goes into its message.
     box_min, box_max = layer.box_min_m - 1.0, layer.box_max_m + 1.0
     mass_total = float(sum(O.bodies[i].state.mass for i in ids))
-    mass_min = float(min(O.bodies[i].state.mass for i in ids))
     energy_floor_J = 0.5 * mass_total * (0.01 * cfg.speed_m_per_s) ** 2
-
-    def v_max_allowed(work_in_J: float) -> float:
-        """Speed [m/s] no particle reaches without energy growth: the tool speed x 100, or
-        the speed at which the lightest particle alone holds the energy check's bound."""
-        bound = ENERGY_GROWTH_LIMIT * max(work_in_J, 0.0) + energy_floor_J
-        return max(100.0 * cfg.speed_m_per_s, math.sqrt(2.0 * bound / mass_min))
     st = {"rec": {k: [] for k in ("t_s", "travel_m", "force_x_N", "force_z_N", "tensile",
                                   "shear")},
           "frames": 0, "step": 0, "work_in_J": 0.0, "kinetic_max_J": 0.0,
@@ -527,14 +524,8 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         if len(rec["t_s"]) % 20 == 0:
             bm.check_stable(ids, box_min, box_max, 0.0)
             kinetic, v_max = particle_motion(ids)
-            if v_max > v_max_allowed(st["work_in_J"]):
-                raise bm.UnstableRun(
-                    f"particle speed {v_max:.3g} m/s at step {O.iter} exceeds both 100 x the "
-                    "tool speed and the speed at which one particle would hold more kinetic "
-                    f"energy than the tool has put in ({st['work_in_J']:.3e} J): the contact "
-                    f"exploded; lower dt_safety (dt = {O.dt:.3e} s) or tool_young_factor")
             st["kinetic_max_J"] = max(st["kinetic_max_J"], kinetic)
-            check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
+            check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter, v_max)
             estimate = bm.stable_time_step(ids)
             st["dt_ratio_max"] = max(st["dt_ratio_max"], O.dt / estimate)
             if check_dt_limit:
@@ -554,8 +545,8 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             say(f"checkpoint at step {st['step']} of {n_steps}")
             t_last_ck = time.perf_counter()
     bm.check_stable(ids, box_min, box_max, 0.0)
-    kinetic, _ = particle_motion(ids)
-    check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter)
+    kinetic, v_max = particle_motion(ids)
+    check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter, v_max)
     # chips: clusters of still-bonded particles not connected to the fixed base
     index = {b: k for k, b in enumerate(ids)}
     intact = bm.bond_pairs()
