@@ -238,6 +238,30 @@ def within(props: dict[str, tuple[float, float]], keys=RESIDUAL_NAMES) -> dict[s
 
 
 # ------------------------------------------------------------------ main entry
+def evaluate_iterate(cfg: CalibrationConfig, runner: Runner, m: MaterialConfig, k: int,
+                     t0: float, stream) -> tuple[dict, np.ndarray, dict, dict[str, Any]]:
+    """Iteration ``k`` of an optimiser (this harness, or another engine's with its own
+    ``runner``): compression and tension of ``m`` on every packing seed; returns the mean ±
+    sd properties, the residual, the within-tolerance flags and the history record, and
+    prints the iteration's errors."""
+    specs = ([compression_spec(cfg, m, s) for s in cfg.seeds]
+             + [tension_spec(cfg, m, s) for s in cfg.seeds])
+    out = runner.run(specs)
+    n = len(cfg.seeds)
+    props = uniaxial_properties(out[:n], out[n:])
+    r = residual(props)
+    ok = within(props)
+    rec = {"iteration": k, "material": to_dict(m),
+           "properties": {kk: list(v) for kk, v in props.items()},
+           "within": ok, "residual": r.tolist(),
+           "ratio_ucs_t": props["ucs_Pa"][0] / props["tensile_strength_Pa"][0],
+           "elapsed_s": time.perf_counter() - t0, "run_ids": [sp.run_id for sp in specs]}
+    print(f"[{runner.study}] iteration {k}: " + ", ".join(
+        f"{kk} {TARGET[kk].error_text(props[kk][0])}" for kk in RESIDUAL_NAMES)
+        + f", UCS/T {rec['ratio_ucs_t']:.1f}", file=stream, flush=True)
+    return props, r, ok, rec
+
+
 def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
               reports_root: str | Path = "reports", params_dir: str | Path | None = None,
               executor: str = "processes", workers: int | None = None,
@@ -253,22 +277,8 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
     m = cfg.start
     for k in range(cfg.max_iterations):
         m = from_vector(opt.x, cfg.start)
-        specs = ([compression_spec(cfg, m, s) for s in cfg.seeds]
-                 + [tension_spec(cfg, m, s) for s in cfg.seeds])
-        out = runner.run(specs)
-        n = len(cfg.seeds)
-        comp, tens = out[:n], out[n:]
-        props = uniaxial_properties(comp, tens)
-        r = residual(props)
-        ok = within(props)
-        history.append({"iteration": k, "material": to_dict(m),
-                        "properties": {kk: list(v) for kk, v in props.items()},
-                        "within": ok, "residual": r.tolist(),
-                        "ratio_ucs_t": props["ucs_Pa"][0] / props["tensile_strength_Pa"][0],
-                        "elapsed_s": time.perf_counter() - t0})
-        print(f"[{cfg.study}] iteration {k}: " + ", ".join(
-            f"{kk} {TARGET[kk].error_text(props[kk][0])}" for kk in RESIDUAL_NAMES)
-            + f", UCS/T {history[-1]['ratio_ucs_t']:.1f}", file=stream, flush=True)
+        props, r, ok, rec = evaluate_iterate(cfg, runner, m, k, t0, stream)
+        history.append(rec)
         tuned = [kk for kk in RESIDUAL_NAMES if not (dropped_ucs and kk == "ucs_Pa")]
         if all(ok[kk] for kk in tuned):
             break

@@ -81,8 +81,8 @@ from typing import Any
 import numpy as np
 
 from calibration.harness import (CalibrationConfig, Runner, bend_spec, bounds, compression_spec,
-                                 from_vector, mean_sd, quick_config, residual, tension_spec,
-                                 to_vector, uniaxial_properties, within)
+                                 evaluate_iterate, from_vector, mean_sd, quick_config,
+                                 tension_spec, to_vector, uniaxial_properties)
 from calibration.optimiser import INITIAL_JACOBIAN as YADE_JACOBIAN
 from calibration.optimiser import RESIDUAL_NAMES, Broyden
 from calibration.params import (Achieved, AchievedProperty, CalibratedParams, SpecimenSizes,
@@ -248,22 +248,8 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
     converged = False
     for k in range(cfg.max_iterations):
         m = from_vector(opt.x, cfg.start)
-        specs = ([compression_spec(cfg, m, s) for s in cfg.seeds]
-                 + [tension_spec(cfg, m, s) for s in cfg.seeds])
-        out = runner.run(specs)
-        n = len(cfg.seeds)
-        props = uniaxial_properties(out[:n], out[n:])
-        r = residual(props)
-        ok = within(props)
-        history.append({"iteration": k, "material": to_dict(m),
-                        "properties": {kk: list(v) for kk, v in props.items()},
-                        "within": ok, "residual": r.tolist(),
-                        "ratio_ucs_t": props["ucs_Pa"][0] / props["tensile_strength_Pa"][0],
-                        "elapsed_s": time.perf_counter() - t0,
-                        "run_ids": [sp.run_id for sp in specs]})
-        print(f"[{study}] iteration {k}: " + ", ".join(
-            f"{kk} {TARGET[kk].error_text(props[kk][0])}" for kk in RESIDUAL_NAMES)
-            + f", UCS/T {history[-1]['ratio_ucs_t']:.1f}", file=stream, flush=True)
+        props, r, ok, rec = evaluate_iterate(cfg, runner, m, k, t0, stream)
+        history.append(rec)
         if all(ok.values()):
             converged = True
             break
