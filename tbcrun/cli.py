@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .config import ConfigError, describe, load_config
 from .study import EXECUTORS, Study, run_study
+from .runs import MISSING, RUNNING
 
 
 def registry() -> dict[str, str]:
@@ -102,9 +103,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if args.report_only:   # unfinished runs are expected there; only failures count
         for o in outcomes:
-            if o.status in ("missing", "running"):
+            if o.status in (MISSING, RUNNING):
                 print(f"[{study.name}] not finished: {o.spec.name} ({o.status})", file=sys.stderr)
-        outcomes = [o for o in outcomes if o.status not in ("missing", "running")]
+        outcomes = [o for o in outcomes if o.status not in (MISSING, RUNNING)]
     failed = [o for o in outcomes if not o.ok]
     print(f"[{study.name}] report: {args.reports / slug / 'index.html'}", file=sys.stderr)
     if failed:

@@ -338,8 +338,6 @@ def run_study(
             raise ConfigError(f"{study.name}: --report-only runs nothing; it cannot be combined "
                               "with --force or --rerun")
         batch = Batch()
-        batch.reused = {s.run_id for s in specs
-                        if RunFolder(results_root, study.name, s).state() == DONE}
     else:
         batch = run_specs(study.name, study.execute, specs, results_root, executor=executor,
                           workers=workers, scheduler=scheduler, force=force,
@@ -350,7 +348,8 @@ def run_study(
         state = folder.state()
         err = batch.errors.get(spec.run_id) or (
             (folder.meta or {}).get("error") if state != DONE else None)
-        outcomes.append(RunOutcome(spec, folder, state, spec.run_id in batch.reused,
+        reused = spec.run_id in batch.reused or (report_only and state == DONE)
+        outcomes.append(RunOutcome(spec, folder, state, reused,
                                    batch.walls.get(spec.run_id),
                                    folder.metrics() if state == DONE else {}, err))
     write_report(study, cfg, outcomes, reports_root, report_slug or study.name,
