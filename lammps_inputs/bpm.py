@@ -400,11 +400,15 @@ def write_uniaxial(cfg: UniaxialConfig, folder: str | Path, *, spheres: np.ndarr
 
 
 def _write_data(path: Path, sph, pairs, btype, n_types: int, m: MaterialConfig, atype, mol,
-                n_atom_types: int = 3) -> None:
+                n_atom_types: int = 3, box: tuple | None = None) -> None:
     """LAMMPS data file: atoms (bpm/sphere: id molecule type diameter density x y z) and
-    bonds (id type atom1 atom2); the coefficients of each type are in :data:`COEFFS`."""
-    lo = sph[:, :3].min(0) - sph[:, 3].max()
-    hi = sph[:, :3].max(0) + sph[:, 3].max()
+    bonds (id type atom1 atom2); the coefficients of each type are in :data:`COEFFS`.
+    ``box``: (lo, hi) corners of the box (default: the spheres' bounds plus a radius)."""
+    if box is None:
+        lo = sph[:, :3].min(0) - sph[:, 3].max()
+        hi = sph[:, :3].max(0) + sph[:, 3].max()
+    else:
+        lo, hi = box
     out = [f"LAMMPS data file: bonded specimen, {len(sph)} spheres, {len(pairs)} bpm/rotational "
            "bonds (written by lammps_inputs/bpm.py, do not edit)", "",
            f"{len(sph)} atoms", f"{len(pairs)} bonds", f"{n_atom_types} atom types",

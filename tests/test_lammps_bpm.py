@@ -30,7 +30,7 @@ def test_module_imports_neither_yade_nor_lammps():
     import subprocess
     from pathlib import Path
 
-    code = ("import sys; import lammps_inputs.bpm, lammps_inputs.calibrate_bpm; "
+    code = ("import sys; import lammps_inputs.bpm, lammps_inputs.calibrate_bpm, lammps_inputs.bpm_cutting; "
             "print('yade' in sys.modules, 'lammps' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parents[1],
                          capture_output=True, text=True, check=True).stdout.split()
