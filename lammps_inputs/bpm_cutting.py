@@ -33,8 +33,9 @@ them at once, so the tool's contact is that many times stiffer than YADE's facet
 (kn = 4 f E R / (2 f + 1), f = ``tool_young_factor``, used per sphere contact here).  The
 YADE sweep of ``tool_young_factor`` (x1 against x10) changed no force beyond the packings'
 scatter (``benchmarks/dem_time_step.py``).  The tool's force is the sum of the contact forces
-on its spheres.  Side and end walls (``side_walls``, ``end_wall``) are not modelled here
-(refused), nor is a checkpoint (LAMMPS's restart files would be the way).
+on its spheres.  Side and end walls (``side_walls``, ``end_wall``) are frictionless
+``fix wall/gran`` planes (:func:`_wall_lines`).  There is no checkpoint (LAMMPS's restart
+files would be the way).
 """
 from __future__ import annotations
 
@@ -100,9 +101,6 @@ def tool_spheres(spec, radius_m: float) -> np.ndarray:
 def write_cutting(cfg, folder: str | Path) -> dict:
     """Write the cut of ``cfg`` (:class:`yade_scripts.cutting.CuttingConfig`) into ``folder``;
     returns the scene's facts (particles, bonds, tool spheres, dt, steps, sampling)."""
-    if cfg.side_walls or cfg.end_wall:
-        raise ConfigError("CuttingConfig.side_walls / end_wall: the LAMMPS cutting deck has no "
-                          "boundary walls (the SPEC scene's free faces only)")
     m = cfg.material()
     if m.law != "cohfrict":
         raise ConfigError(f"CuttingConfig.params: the LAMMPS cut needs the calibrated CohFrict "
@@ -150,6 +148,7 @@ def write_cutting(cfg, folder: str | Path) -> dict:
                 box=_cut_box(allsph, spec, total))
     _write_coeffs(folder / COEFFS, type_table)
     mu_tool = cfg.tool_friction
+    walls = _wall_lines(cfg, sph, kn_tool, m.stiffness_ratio)
     deck = f"""# Orthogonal cutting of the columnar coating (SPEC §2) on LAMMPS bpm/rotational.
 # Written by lammps_inputs/bpm_cutting.py from a {type(cfg).__name__} (do not edit; regenerate instead).
 # {len(sph)} spheres ({int(fixed.sum())} fixed), {len(pairs)} bonds in {len(type_table)} bond types,
@@ -157,6 +156,8 @@ def write_cutting(cfg, folder: str | Path) -> dict:
 # dt {dt:.6g} s, {n_steps} steps.
 # Run on its own in this folder:  lmp -in {CUT_DECK}   or   mpiexec -n 2 lmp -in {CUT_DECK}
 
+# ---- MPI: split the box along x and y only (its height is mostly room for chips)
+processors      * * 1
 {_model_lines(m, r0_max, bond_every, 'coating (atom type 1 free, 2 fixed base, 3 tool; molecule = column + 1, 0 the tool)')}# ---- the tool's contacts: linear spring kn = 4 f E R/(2 f + 1) (YADE's facet contact, f =
 #      {f:g}), Coulomb friction {mu_tool:g}; the tool's own spheres and the base's meet nothing of their own
 pair_coeff      1*2 3 hooke {kn_tool:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn_tool:.9g} 0.0 {mu_tool:.9g} damping mass_velocity
@@ -170,7 +171,7 @@ timestep        {dt:.9g}
 fix             integ free nve/bpm/sphere
 fix             damp free damping/cundall {m.damping:.9g} {m.damping:.9g}
 fix             drive tool move linear {-cfg.speed_m_per_s:.9g} 0.0 0.0
-
+{walls}
 # ---- tool force (the contact forces on its spheres, + x resists the cut), intact bonds
 compute         ftool tool reduce sum fx fz
 compute         nb coat nbond/atom
@@ -189,6 +190,28 @@ write_dump      coat custom {FINAL_DUMP} id type mol x y z radius vx vy vz modif
                                            "type_Kr_Fcr_Fcs": type_table[:, [0, 4, 5]].tolist()},
                                           indent=1) + "\n")
     return facts
+
+
+def _wall_lines(cfg, sph: np.ndarray, kn: float, stiffness_ratio: float) -> str:
+    """Deck lines of the boundary walls of :func:`yade_scripts.cutting.side_walls`: frictionless
+    planes at the outermost particle surfaces of the y faces (``side_walls``) and of the leading
+    x face (``end_wall``), with the tool's contact stiffness.  YADE's walls reach from the base
+    to twice the layer's height; these planes are unbounded, so debris thrown higher stays
+    between them (it no longer touches the tool there)."""
+    model = (f"granular hooke {kn:.9g} 0.0 tangential linear_nohistory 0.0 0.0 "
+             "damping mass_velocity")
+    lines = []
+    if cfg.side_walls:
+        y_lo = float(np.min(sph[:, 1] - sph[:, 3]))
+        y_hi = float(np.max(sph[:, 1] + sph[:, 3]))
+        lines.append(f"fix             sidewalls free wall/gran {model} yplane {y_lo:.15g} {y_hi:.15g}")
+    if cfg.end_wall:
+        x_lo = float(np.min(sph[:, 0] - sph[:, 3]))
+        lines.append(f"fix             endwall free wall/gran {model} xplane {x_lo:.15g} NULL")
+    if not lines:
+        return ""
+    return ("# ---- frictionless boundary walls (the mirror planes of the reduced model)\n"
+            + "\n".join(lines) + "\n")
 
 
 def _cut_box(sph, spec, travel_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -248,3 +271,38 @@ def run_cutting(cfg, folder: str | Path, *, ranks: int = 1, timeout_s: float = 3
     write_cutting(cfg, folder)
     run = run_deck(folder / CUT_DECK, ranks=ranks, log=folder / CUT_LOG, timeout_s=timeout_s)
     return {**read_cutting(folder), "wall_s": run.wall_s, "ranks": ranks}
+
+
+def cut(cfg, folder: str | Path, log=None, timeout_s: float = 12 * 3600.0) -> dict[str, object]:
+    """The cut of ``cfg`` on LAMMPS with ``cfg.lammps_ranks`` MPI ranks, returned in the form of
+    :func:`yade_scripts.cutting.run` (the time series with the tensile and shear breaks per
+    sample, chips, bookkeeping), so that a study takes either engine's run.  Breaks that
+    happened before the first bond record cannot be classed: they are counted as shear and
+    their number is ``unclassed_breaks``."""
+    say = log or (lambda msg: None)
+    out = run_cutting(cfg, folder, ranks=cfg.lammps_ranks, timeout_s=timeout_s)
+    facts = out["facts"]
+    split = broken_bonds(folder)
+    th = read_thermo(Path(folder) / CUT_LOG)
+    step = th["Step"]
+    tens = np.sort(split["step"][split["normal_term"] >= split["shear_term"]])
+    rest = np.sort(split["step"][~(split["normal_term"] >= split["shear_term"])])
+    say(f"LAMMPS cut: {facts['steps']} steps on {cfg.lammps_ranks} rank(s) in {out['wall_s']:.0f} s")
+    return {
+        "t_s": out["t_s"], "travel_m": out["travel_m"], "force_x_N": out["force_x_N"],
+        "force_z_N": out["force_z_N"],
+        "tensile": np.searchsorted(tens, step, side="right"),
+        "shear": np.searchsorted(rest, step, side="right"),
+        "unclassed_breaks": int(split["unrecorded"]),
+        "chips": out["chips"], "n_particles": facts["particles"], "n_fixed": facts["fixed"],
+        "bonds": facts["bonds"], "bonds_created": facts["bonds"],
+        "bonds_intact_end": out["bonds_intact_end"],
+        "bonds_per_particle": 2.0 * facts["bonds"] / facts["particles"],
+        "cross_column_pairs": facts["cross_column_bonds"], "dt_s": facts["dt_s"],
+        "steps": facts["steps"], "dt_limit_s": facts["dt_s"] / cfg.dt_safety,
+        "dt_ratio_max": cfg.dt_safety, "work_in_J": out["work_in_J"],
+        "kinetic_end_J": float(th["KinEng"][-1]), "kinetic_max_J": float(th["KinEng"].max()),
+        "first_contact_travel_m": facts["first_contact_travel_m"],
+        "engine_wall_s": out["wall_s"], "resumed_from_step": None, "checkpoints": 0,
+        "material": cfg.material(), "engine": "lammps", "ranks": cfg.lammps_ranks,
+    }

@@ -147,10 +147,15 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
     # a long run saves its state every TBC_CHECKPOINT_EVERY_S (default 300 s) of wall time
     # and, when the study is started again after a kill, resumes from the newest
     # checkpoint of this configuration (the interrupted attempt's folder is archived)
-    out = run(run_cfg, ctx.outdir, progress=ctx.progress,
-              checkpoint_every_s=checkpoint.every_s_from_env(),
-              resume_from=ctx.checkpoint_candidates(), log=ctx.log)
-    checkpoint.discard(ctx.outdir)   # the finished run's files supersede it
+    if run_cfg.engine == "lammps":   # the deck of lammps_inputs/bpm_cutting.py, MPI ranks
+        from lammps_inputs.bpm_cutting import cut
+
+        out = cut(run_cfg, ctx.outdir, log=ctx.log)
+    else:
+        out = run(run_cfg, ctx.outdir, progress=ctx.progress,
+                  checkpoint_every_s=checkpoint.every_s_from_env(),
+                  resume_from=ctx.checkpoint_candidates(), log=ctx.log)
+        checkpoint.discard(ctx.outdir)   # the finished run's files supersede it
     np.savez_compressed(ctx.outdir / "history.npz",
                         **{k: out[k] for k in ("t_s", "travel_m", "force_x_N", "force_z_N",
                                                "tensile", "shear")})
@@ -192,6 +197,7 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
         "chips": chips, "failure_mode": failure_mode(chips["chunk_mass_share"], tensile_share),
         "material": to_dict(out["material"]),
         "uncalibrated": run_cfg.params == "",
+        "engine": run_cfg.engine,
     }
 
 

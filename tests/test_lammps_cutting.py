@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from lammps_inputs.bpm_cutting import TOOL_RADIUS_FRACTION, tool_spheres
+from tbcrun.config import replace
 from yade_scripts.cutting import quick_config
 
 
@@ -72,3 +73,47 @@ def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
     # classed by their larger term; measured -22 to -33 % tensile breaks per packing
     vy, vl = np.array(q["tensile"]).T
     assert 0.55 < vl.mean() / vy.mean() < 0.90
+
+
+@pytest.mark.yade
+def test_ch6_sends_a_run_to_lammps_on_two_ranks(tmp_path):
+    """``--set scene.engine='"lammps"' --set scene.lammps_ranks=2``: the study runs the
+    point on LAMMPS over two MPI ranks (the box split along x), in its own run folder (the
+    engine is part of the run's identity), with the metrics and page of a YADE run.  Against
+    one rank: the same forces until the first bond breaks, to 1e-4 of the peak (measured
+    9.3e-5: the contacts' round-off grows from the first touch); after it the order of the
+    breaks follows round-off and the cut diverges as two packings would (measured: broken
+    bonds +0.7 %, work -1.8 %), so the totals are compared within a few per cent."""
+    import io
+
+    from lammps_inputs.bpm_cutting import cut
+    from studies.ch6_cutting import STUDY
+    from tbcrun import run_study
+
+    data = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scatter_packings": [],
+            "scene": {"travel_m": 10e-6, "samples_per_m": 4e7, "engine": "lammps",
+                      "lammps_ranks": 2}}
+    cfg = STUDY.config(quick=True, data=data)
+    out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
+                    executor="inline", stream=io.StringIO())
+    assert [o.status for o in out] == ["done"]
+    m = out[0].metrics
+    assert m["engine"] == "lammps" and m["cutting_energy_J"] > 0
+    assert m["broken_tensile"] + m["broken_shear"] == m["bonds"] - m["bonds_intact_end"]
+    assert (out[0].folder.path / "cutting.in").is_file()
+    yade_cfg = STUDY.config(quick=True, data=dict(data, scene={"travel_m": 10e-6,
+                                                               "samples_per_m": 4e7}))
+    assert STUDY.design(yade_cfg)[0].run_id != out[0].spec.run_id
+    one = cut(replace(out[0].spec.config, lammps_ranks=1), tmp_path / "one")
+    assert "2 by 1 by 1 MPI processor grid" in (out[0].folder.path / "cutting.log").read_text()
+    h = np.load(out[0].folder.path / "history.npz")
+    assert h["force_x_N"].shape == one["force_x_N"].shape
+    first = int(np.flatnonzero(one["tensile"] + one["shear"] > 0)[0])
+    scale = np.abs(one["force_x_N"]).max()
+    assert scale > 0 and np.abs(one["force_x_N"][:first]).max() > 0   # in contact before
+    np.testing.assert_allclose(h["force_x_N"][:first], one["force_x_N"][:first],
+                               rtol=0, atol=5e-4 * scale)
+    broken_one = int(one["tensile"][-1] + one["shear"][-1])
+    assert abs(m["broken_tensile"] + m["broken_shear"] - broken_one) <= 0.03 * broken_one
+    assert m["work_in_J"] == pytest.approx(one["work_in_J"], rel=0.10)
+    assert "forces_bonds.png" in (tmp_path / "p" / "ch6" / "index.html").read_text()

@@ -112,6 +112,12 @@ class CuttingConfig(ColumnarScene, Config):
     end_wall: bool = param(False, doc="a frictionless wall on the leading x face (the end the "
                            "tool moves towards): the coating goes on beyond the modelled length, "
                            "so the layer ahead is supported instead of free", record_default=False)
+    # the engine: YADE (this module) or the LAMMPS bpm/rotational deck of
+    # lammps_inputs/bpm_cutting.py, the bonded cross-check and the way past one machine
+    engine: str = param("yade", doc="the engine that runs the cut (ch6's execute dispatches)",
+                        choices=("yade", "lammps"), record_default=False)
+    lammps_ranks: int = param(1, doc="MPI ranks of a LAMMPS run (mpiexec -n)", ge=1, le=4096,
+                              record_default=False)
 
     def inputs(self) -> dict:
         """The calibrated material this scene reads (part of the run's identity)."""
@@ -451,6 +457,9 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     from yade_scripts import bonded_material as bm
     from yade_scripts import checkpoint as ck
 
+    if cfg.engine != "yade":
+        raise ConfigError(f"CuttingConfig.engine = {cfg.engine!r}: yade_scripts.cutting.run is the "
+                          "YADE engine; the LAMMPS cut is lammps_inputs.bpm_cutting.cut")
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     say = log or (lambda msg: None)
