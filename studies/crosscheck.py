@@ -10,6 +10,23 @@ of the tool, and the first contact peak, which is deterministic).  The
 LIGGGHTS decks are generated from the YADE scenes' configurations; the
 contact-convention differences between the engines and how they are matched
 are documented in ``yade_scripts/tool_push.py``.
+(c) The bonded cut in YADE and LAMMPS bpm/rotational: the cutting scene of the production
+fidelity (the walled slab of ``make ch6``, over a shortened stroke; its quick size for the
+demo and tests) on the same packings, the same bonds, tool geometry, speed and step, the
+calibrated material mapped onto bpm/rotational (``lammps_inputs/bpm_cutting.py``).  Mean and
+peak F_x, the work, the broken bonds (tensile, shear) and the removed mass are compared as
+ensembles over the packings by the cutting issue's rule (the YADE runs' sd or 10 % of their
+mean); the chip size distributions side by side.  Measured on the quick scene without walls
+(2026-12-24, AMD EPYC, packings 0, 1, 3): peak F_x -7 %, mean F_x +2 %, work +5 %, broken
+bonds +7.5 %, removed mass +3 % on LAMMPS, all inside the band; tensile breaks -28 %, since
+bpm/rotational breaks on the sum Fr/Fcr + |Fs|/Fcs (more bonds fail under mixed loading,
+classed by their larger term); 31 % more chips, the same removed mass in smaller pieces.
+Between the side walls of the production slab (quick size, same packings) the peak F_x
+(-8 %) and the removed mass (+6 %) still agree, but LAMMPS's mean F_x is +97 %, its work
++17 % and its broken bonds +16 %.  The walls make the difference (without them the engines
+agree); one way in which they differ is their height (YADE's facets reach twice the layer's
+height, LAMMPS's planes are unbounded, so debris thrown up stays in the slice), the first
+thing to check.  Not yet resolved.
 """
 from __future__ import annotations
 
@@ -20,9 +37,11 @@ import numpy as np
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.hertz_impact import HertzImpactConfig
+from yade_scripts.cutting import CuttingConfig
 from yade_scripts.tool_push import ToolPushConfig, compare_histories
 
 ENGINES = ("yade", "liggghts")
+CUT_ENGINES = ("yade", "lammps")
 
 
 @dataclass(frozen=True)
@@ -52,6 +71,14 @@ class CrosscheckConfig(Config):
     first_peak_travel_m: float = param(15e-6, unit="m",
                                        doc="travel over which the first contact is compared",
                                        gt=0.0)
+    # (c) the bonded cut: ch6's production fidelity over a shortened stroke
+    cut: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, interface="weak",
+                                             interface_factor=0.1, travel_m=50e-6,
+                                             vtk_every_m=0.0))
+    cut_seeds: tuple[int, ...] = param((0, 1, 3), doc="packing seeds of the bonded cut in both "
+                                       "engines (seed 2 does not pack at 0.55)", ge=0)
+    cut_tolerance: float = param(0.10, doc="accepted change of a mean, where the YADE runs' "
+                                 "scatter is smaller", ge=0.0, lt=1.0)
 
 
 def design(cfg: CrosscheckConfig) -> list[RunSpec]:
@@ -65,6 +92,9 @@ def design(cfg: CrosscheckConfig) -> list[RunSpec]:
     for seed in cfg.push_seeds:
         push = replace(cfg.push, packing_seed=seed)
         runs += [RunSpec(f"push-s{seed}-{eng}", PushRun(engine=eng, push=push)) for eng in ENGINES]
+    for seed in cfg.cut_seeds:
+        runs += [RunSpec(f"cut-s{seed}-{eng}", replace(cfg.cut, packing_seed=seed, engine=eng),
+                         seed=seed) for eng in CUT_ENGINES]
     return runs
 
 
@@ -72,6 +102,10 @@ def execute(run_cfg, ctx) -> dict:
     import time
 
     t0 = time.perf_counter()
+    if isinstance(run_cfg, CuttingConfig):   # either engine, as ch6 runs it
+        from studies.ch6_cutting import execute as cut
+
+        return cut(run_cfg, ctx)
     if isinstance(run_cfg, ImpactRun):
         if run_cfg.engine == "yade":
             from yade_scripts import hertz_impact as scene
@@ -245,6 +279,86 @@ def report(cfg: CrosscheckConfig, outcomes, page) -> None:
                                     mg["particle_steps_per_s"] / my["particle_steps_per_s"]}
 
 
+    _cut_section(cfg, by, page)
+
+
+CUT_QUANTITIES = {
+    "peak F_x (N)": lambda m: m["peak_force_x_N"],
+    "mean F_x (N)": lambda m: m["mean_force_x_N"],
+    "work ∫F_x dx (J)": lambda m: m["cutting_energy_J"],
+    "broken bonds": lambda m: m["broken_tensile"] + m["broken_shear"],
+    "tensile breaks": lambda m: m["broken_tensile"],
+    "shear breaks": lambda m: m["broken_shear"],
+    "removed mass (kg)": lambda m: m["chips"]["removed_mass_kg"],
+    "chips": lambda m: m["chips"]["n_chips"],
+}
+
+
+def _cut_section(cfg: CrosscheckConfig, by: dict, page) -> None:
+    """(c): the bonded cut on YADE and LAMMPS, ensembles over the packings."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from studies._ensembles import compare_ensembles
+
+    seeds = [s for s in cfg.cut_seeds if all(f"cut-s{s}-{e}" in by for e in CUT_ENGINES)]
+    if not seeds:
+        return
+    page.heading("(c) The bonded cut in YADE and LAMMPS bpm/rotational")
+    runs = {e: [by[f"cut-s{s}-{e}"] for s in seeds] for e in CUT_ENGINES}
+    rows = compare_ensembles({e: [o.metrics for o in runs[e]] for e in CUT_ENGINES},
+                             CUT_QUANTITIES, "yade", cfg.cut_tolerance)
+    lmp = rows[1]
+    table = []
+    for q in CUT_QUANTITIES:
+        vy, vl = rows[0]["quantities"][q], lmp["quantities"][q]
+        table.append([q, f"{vy['mean']:.4g} ± {vy['sd']:.2g}", f"{vl['mean']:.4g} ± {vl['sd']:.2g}",
+                      f"{100 * vl['change']:+.1f} %", "agrees" if vl["accepted"] else "differs"])
+    walls = {e: float(np.mean([o.metrics["engine_wall_s"] for o in runs[e]])) for e in CUT_ENGINES}
+    table.append(["engine wall per run (s)", f"{walls['yade']:.3g}", f"{walls['lammps']:.3g}",
+                  f"× {walls['yade'] / walls['lammps']:.2f} faster on LAMMPS", ""])
+    sc = cfg.cut
+    page.table(f"The cut on {len(seeds)} packings ({sc.nx} x {sc.ny} columns, "
+               f"{sc.height_m * 1e6:g} µm, {sc.depth_m * 1e6:g} µm deep at {sc.speed_m_per_s:g} m/s, "
+               f"{sc.travel_m * 1e6:g} µm past contact{', between side walls' if sc.side_walls else ''}"
+               f", density x{sc.mass_scale:g}), mean ± sd; 'agrees': LAMMPS's mean within max(sd "
+               f"of YADE's runs, {100 * cfg.cut_tolerance:g} % of their mean)",
+               ["quantity", "YADE", "LAMMPS bpm", "change", "verdict"], table,
+               csv_name="cut_engines.csv")
+    page.text("Where they differ, why: bpm/rotational breaks a bond on the sum Fr/Fcr + |Fs|/Fcs "
+              "(YADE's CohFrict on each strength by itself), so more bonds fail under mixed "
+              "loading and, classed by their larger term, fewer count as tensile; the tool is a "
+              "rigid set of spheres lining the wedge in LAMMPS, a facet mesh in YADE "
+              "(lammps_inputs/bpm_cutting.py).")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for e, col in zip(CUT_ENGINES, ("C0", "C3")):
+        for k, o in enumerate(runs[e]):
+            h = np.load(o.folder.path / "history.npz")
+            a1.plot(h["travel_m"] * 1e6, h["force_x_N"], color=col, lw=0.8, alpha=0.7,
+                    label=f"{e} ({len(seeds)} packings)" if k == 0 else None)
+        sizes = np.concatenate([np.asarray(o.metrics["chips"]["sizes_particles"], float)
+                                for o in runs[e]])
+        if sizes.size:
+            a2.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
+                    histtype="step", color=col, label=e,
+                    weights=np.full(sizes.size, 1.0 / len(seeds)))
+    a1.set_xlabel("tool travel (µm)")
+    a1.set_ylabel("F_x on tool (N)")
+    a1.legend(fontsize=7)
+    a2.set_xscale("log")
+    a2.set_xlabel("chip size (particles)")
+    a2.set_ylabel("chips per run")
+    a2.legend(fontsize=7)
+    page.figure(fig, "cut_engines", "The bonded cut in both engines: F_x against travel on each "
+                "packing, and the chip size distributions per run.")
+    plt.close(fig)
+    page.metrics["cut"] = {"seeds": seeds, "rows": rows, "wall_s": walls,
+                           "all_agree": all(v["accepted"] for q, v in lmp["quantities"].items()
+                                            if q not in ("tensile breaks", "shear breaks", "chips"))}
+
+
 STUDY = Study(
     name="crosscheck",
     title="Engine cross-check: YADE and LIGGGHTS on the same inputs",
@@ -252,6 +366,8 @@ STUDY = Study(
     design=design,
     execute=execute,
     report=report,
-    quick={"push": {"ny": 1, "speed_m_per_s": 5.0, "stroke_m": 20e-6}, "push_seeds": (1,)},
+    quick={"push": {"ny": 1, "speed_m_per_s": 5.0, "stroke_m": 20e-6}, "push_seeds": (1,),
+           "cut": {"nx": 3, "height_m": 60e-6, "depth_m": 15e-6, "solid_fraction": 0.52,
+                   "mass_scale": 100.0, "travel_m": 20e-6, "samples_per_m": 4e6}},
     description=__doc__,
 )

@@ -106,3 +106,13 @@ def test_crosscheck_quick_tool_push_agrees(tmp_path):
         assert by[name].metrics["sim_restitution"] == pytest.approx(cfg.damped_restitution,
                                                                    abs=2e-3)
     assert "push_force.png" in (tmp_path / "p" / "crosscheck" / "index.html").read_text()
+    # (c) the bonded cut on YADE and LAMMPS over 3 packings, the walled quick slab: measured
+    # peak F_x -8 %, removed mass +6 % (inside the band); mean F_x +97 %, work +17 %, broken
+    # bonds +16 % (outside it, reported on the page: studies/crosscheck.py)
+    import json
+
+    cut = json.loads((tmp_path / "p" / "crosscheck" / "metrics.json").read_text())["cut"]
+    lmp = next(r for r in cut["rows"] if r["variant"] == "lammps")["quantities"]
+    assert lmp["peak F_x (N)"]["accepted"] and lmp["removed mass (kg)"]["accepted"]
+    assert lmp["tensile breaks"]["change"] < 0      # the summed criterion: fewer in tension
+    assert "cut_engines.png" in (tmp_path / "p" / "crosscheck" / "index.html").read_text()
