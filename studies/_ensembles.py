@@ -95,3 +95,22 @@ def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str
     ax.legend(fontsize=7)
     page.figure(fig, slug, caption)
     plt.close(fig)
+
+
+def chip_histogram(ax, groups: Mapping[str, Sequence[dict]]) -> None:
+    """Chip size distributions on ``ax``, one step line per group (name -> the metrics of its
+    runs, each with ``chips.sizes_particles``), pooled over the group's runs and shown per
+    run, on log-spaced bins of particle counts."""
+    import numpy as np
+
+    for k, (name, runs) in enumerate(groups.items()):
+        sizes = np.concatenate([np.asarray(m["chips"]["sizes_particles"], float) for m in runs]
+                               or [np.zeros(0)])
+        if sizes.size:
+            ax.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
+                    histtype="step", color=f"C{k}", label=f"{name} ({len(runs)} runs)",
+                    weights=np.full(sizes.size, 1.0 / len(runs)))
+    ax.set_xscale("log")
+    ax.set_xlabel("chip size (particles)")
+    ax.set_ylabel("chips per run")
+    ax.legend(fontsize=7)

@@ -183,7 +183,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from studies._ensembles import compare_ensembles, ensemble_chart
+    from studies._ensembles import chip_histogram, compare_ensembles, ensemble_chart
 
     groups: dict[str, list] = {}
     for o in outcomes:
@@ -227,17 +227,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
                    "of a run against the change of the ensemble mean, error bars one standard "
                    "deviation over packings.", ref_name)
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    for k, n in enumerate(names):
-        sizes = np.concatenate([np.asarray(o.metrics["chips"]["sizes_particles"], float)
-                                for o in groups[n]] or [np.zeros(0)])
-        if sizes.size:
-            ax.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
-                    histtype="step", color=f"C{k}", label=f"{n} ({len(groups[n])} runs)",
-                    weights=np.full(sizes.size, 1.0 / len(groups[n])))
-    ax.set_xscale("log")
-    ax.set_xlabel("chip size (particles)")
-    ax.set_ylabel("chips per run")
-    ax.legend(fontsize=7)
+    chip_histogram(ax, {n: [o.metrics for o in groups[n]] for n in names})
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
                 "packings (per run).")
     plt.close(fig)

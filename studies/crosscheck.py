@@ -301,7 +301,7 @@ def _cut_section(cfg: CrosscheckConfig, by: dict, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from studies._ensembles import compare_ensembles
+    from studies._ensembles import chip_histogram, compare_ensembles
 
     seeds = [s for s in cfg.cut_seeds if all(f"cut-s{s}-{e}" in by for e in CUT_ENGINES)]
     if not seeds:
@@ -333,24 +333,15 @@ def _cut_section(cfg: CrosscheckConfig, by: dict, page) -> None:
               "rigid set of spheres lining the wedge in LAMMPS, a facet mesh in YADE "
               "(lammps_inputs/bpm_cutting.py).")
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
-    for e, col in zip(CUT_ENGINES, ("C0", "C3")):
+    for e, col in zip(CUT_ENGINES, ("C0", "C1")):
         for k, o in enumerate(runs[e]):
             h = np.load(o.folder.path / "history.npz")
             a1.plot(h["travel_m"] * 1e6, h["force_x_N"], color=col, lw=0.8, alpha=0.7,
                     label=f"{e} ({len(seeds)} packings)" if k == 0 else None)
-        sizes = np.concatenate([np.asarray(o.metrics["chips"]["sizes_particles"], float)
-                                for o in runs[e]])
-        if sizes.size:
-            a2.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
-                    histtype="step", color=col, label=e,
-                    weights=np.full(sizes.size, 1.0 / len(seeds)))
     a1.set_xlabel("tool travel (µm)")
     a1.set_ylabel("F_x on tool (N)")
     a1.legend(fontsize=7)
-    a2.set_xscale("log")
-    a2.set_xlabel("chip size (particles)")
-    a2.set_ylabel("chips per run")
-    a2.legend(fontsize=7)
+    chip_histogram(a2, {e: [o.metrics for o in runs[e]] for e in CUT_ENGINES})
     page.figure(fig, "cut_engines", "The bonded cut in both engines: F_x against travel on each "
                 "packing, and the chip size distributions per run.")
     plt.close(fig)
