@@ -1,4 +1,5 @@
-"""Benchmark: YADE throughput of the bonded cutting scene on 1 and 2 OpenMP threads.
+"""Benchmark: throughput of the bonded cutting scene on YADE (1 and 2 OpenMP threads) and,
+with ``--lammps``, on LAMMPS bpm/rotational (1 and 2 MPI ranks) side by side.
 
 Each measurement is a fresh interpreter (YADE sizes its OpenMP pool from
 ``OMP_NUM_THREADS`` when it is imported) that builds the cutting scene with the
@@ -8,6 +9,16 @@ counts alternate over ``--reps`` rounds so that a change in the machine's load
 reaches both; the medians and the ratio are written with the load before and after.
 
     .venv/bin/python benchmarks/dem_throughput.py [--nx 8 --ny 6] [--steps 300] [--reps 3] [--concurrent]
+                                                  [--lammps]
+
+``--lammps`` times the same scene (the same spheres, bonds and step: the deck of
+``lammps_inputs/bpm_cutting.py``) on 1 and 2 MPI ranks, alternating with the YADE runs in
+each round: LAMMPS's own loop time of ``--steps`` steps after ``--warm``, and its memory per
+rank.  Particle-steps count the coating's particles on both engines (the LAMMPS tool is a
+further set of rigid spheres, reported beside).  Memory per particle: the peak resident set of
+the YADE interpreter, LAMMPS's own allocation summed over ranks, each over the coating's
+particles: YADE's includes the interpreter and its modules (a few hundred MB), LAMMPS's the
+tool's spheres, so both mean something only for scenes of many thousand particles.
 
 Writes ``benchmarks/results/dem_throughput-<UTC>.json``.  Pause other jobs while it
 runs: two threads on a machine whose other core is busy measure the contention, not
@@ -39,7 +50,9 @@ for e in O.engines:
     e.execTime = 0
 t = time.perf_counter(); O.run(steps, True); wall = time.perf_counter() - t
 n = len(info["ids"])
+import resource
 print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n,
+      "rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
       "interactions": len(O.interactions), "wall_s": wall, "particle_steps_per_s": n * steps / wall,
       "engine_s": {type(e).__name__: e.execTime / 1e9 for e in O.engines}}))
 """
@@ -66,6 +79,32 @@ def measure(threads: int, a, copies: int = 1) -> list[dict]:
     return rows
 
 
+def measure_lammps(ranks: int, a) -> dict:
+    """The LAMMPS deck of the same scene, cut short to ``a.warm`` + ``a.steps`` steps, on
+    ``ranks`` MPI ranks: LAMMPS's loop time of the timed run and its memory."""
+    import re
+
+    from lammps_inputs.bpm_cutting import CUT_DECK, write_cutting
+    from lammps_inputs.runner import run_deck
+    from yade_scripts.cutting import CuttingConfig
+
+    with tempfile.TemporaryDirectory() as work:
+        facts = write_cutting(CuttingConfig(nx=a.nx, ny=a.ny, params="tbc", vtk_every_m=0.0), work)
+        deck = Path(work) / CUT_DECK
+        text = deck.read_text()
+        head = text[:text.rindex("\nrun ")]
+        deck.write_text(head + f"\nrun {a.warm}\nrun {a.steps}\n")
+        run = run_deck(deck, ranks=ranks, timeout_s=3600)
+        log = run.log.read_text()
+    loop = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", log)[-1]
+    mem = re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = [0-9.]+ \| ([0-9.]+) \|", log)
+    wall, steps = float(loop[0]), int(loop[2])
+    n = facts["particles"]
+    return {"ranks": ranks, "particles": n, "tool_spheres": facts["tool_spheres"],
+            "bonds": facts["bonds"], "wall_s": wall, "particle_steps_per_s": n * steps / wall,
+            "memory_bytes": float(mem[-1]) * 2**20 * ranks if mem else None}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nx", type=int, default=8)
@@ -77,9 +116,11 @@ def main() -> None:
     ap.add_argument("--concurrent", action="store_true",
                     help="also time two one-thread runs at once (the throughput the machine gives "
                     "independent runs, against which the threads' scaling is judged)")
+    ap.add_argument("--lammps", action="store_true",
+                    help="also time the same scene on LAMMPS bpm/rotational, 1 and 2 MPI ranks")
     a = ap.parse_args()
     before = machine_state()
-    rows, pairs = [], []
+    rows, pairs, lmp = [], [], []
     for r in range(a.reps):
         for th in (a.threads if r % 2 == 0 else a.threads[::-1]):
             (row,) = measure(th, a)
@@ -87,6 +128,10 @@ def main() -> None:
             print(f"round {r + 1}, {th} thread(s): {row['particle_steps_per_s']:.3g} "
                   f"particle-steps/s, InteractionLoop {row['engine_s'].get('InteractionLoop', 0):.2f} s "
                   f"of {row['wall_s']:.2f} s", flush=True)
+            if a.lammps:
+                lmp.append(measure_lammps(th, a))
+                print(f"round {r + 1}, LAMMPS {th} rank(s): {lmp[-1]['particle_steps_per_s']:.3g} "
+                      "particle-steps/s", flush=True)
         if a.concurrent:   # two one-thread runs at once: what the machine gives independent runs
             both = measure(1, a, copies=2)
             pairs.append(sum(x["particle_steps_per_s"] for x in both))
@@ -96,6 +141,18 @@ def main() -> None:
            for th in a.threads}
     summary = {"median_particle_steps_per_s": med,
                "ratio_to_one_thread": {th: med[th] / med[a.threads[0]] for th in a.threads}}
+    summary["yade_bytes_per_particle"] = statistics.median(x["rss_bytes"] / x["particles"]
+                                                           for x in rows)
+    if lmp:
+        lm = {k: statistics.median(x["particle_steps_per_s"] for x in lmp if x["ranks"] == k)
+              for k in a.threads}
+        summary["lammps_median_particle_steps_per_s"] = lm
+        summary["lammps_over_yade"] = {k: lm[k] / med[k] for k in a.threads}
+        summary["lammps_bytes_per_particle"] = {
+            k: statistics.median(x["memory_bytes"] / x["particles"] for x in lmp if x["ranks"] == k)
+            for k in a.threads}
+        summary["lammps_tool_spheres"] = lmp[0]["tool_spheres"]
+        rows += [dict(x, engine="lammps") for x in lmp]
     if pairs:
         summary["two_one_thread_runs_together_particle_steps_per_s"] = statistics.median(pairs)
         summary["two_runs_ratio_to_one_thread"] = statistics.median(pairs) / med[1]
