@@ -81,10 +81,14 @@ from yade_scripts.cutting import CuttingConfig
 
 @dataclass(frozen=True)
 class CuttingStudyConfig(Config):
-    # The production fidelity: one row of 8 columns between frictionless walls (mirror
+    # The production candidate: one row of 8 columns between frictionless walls (mirror
     # planes: the inside of a wide cut), the calibrated material, no density scaling, the
-    # measured step (DT_SAFETY_MAX).  ch6-fidelity compares it with the full 8 x 6 model over
-    # packings; until that reference ensemble has run, it is the candidate (see the page).
+    # measured step (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 2026-12-24,
+    # 2 reference packings, 3 slab packings) it gives the first peak (-6 %), peak F_z (-1 %),
+    # removed mass (+3 %), chunk share and failure mode, but 24-31 % fewer broken bonds per
+    # width and much smaller steady-window means (debris leaves the path sooner): refused by
+    # the rule.  Not yet replaced: a row of 2-3 columns across (ny = 2-3, walled, with
+    # the bonds across y that one row lacks) is the next candidate (see ch6-fidelity's page).
     scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",

@@ -47,22 +47,44 @@ walled slab at mass 1 scatters widely over one column width of travel: two packi
 shed the first column's top as one chunk of about 370 particles at a first peak of
 0.16 N, the third broke it up (0.45 N, 3,317 tensile breaks).
 
-With lateral bonds (``interface="weak"``, 0.1; 2026-12-18, same machine under load 2-5): the
-walled slab (packing 0, 100 µm past contact, 1,275 s) peaks at 0.586 N (11.7 kN/m) at first
-contact, and then every column comes off its root: 8 chunks of about one column each (34
-chips, 2,970 of its 3,078 particles removed, 2,317 tensile and 2,647 shear breaks, all before
-36 µm of travel); the tool touches nothing after that.  The full 8 x 6 model does the same,
-per unit width: first peaks 3.85 and 4.13 N (12.8 and 13.8 kN/m, packings 0 and 1), 12,780 and
-13,906 tensile breaks by 9.5 µm of travel, F_x down to 0.02-0.03 N by 27 µm.  So the slab
-reproduces the reference's first peak within 10 %, but over the SPEC scene both cut nothing
-past the first column: a 400 µm layer with a free leading end, held only by its base, gives
-way as a whole before a chip forms (the crushing force at 25 µm, about UCS x depth per unit
-width, exceeds what the columns' roots hold in bending and shear).  The two reference runs
-were stopped at steps 25,986 / 78,732 and 17,184 / 77,061 (checkpoints kept in their run
-folders: ``make ch6-fidelity`` resumes them); their rate was 6.5-10 steps/s (1.2-1.9e5
-particle-steps/s) on a shared core, about 2.2 h a run.  ``CuttingConfig.end_wall`` (a
-frictionless wall on the leading face: the coating goes on) is the candidate cure, see
-``studies/ch6_cutting.py``.
+With lateral bonds (``interface="weak"``, 0.1), the production scene, over 100 µm past contact:
+the reference ensemble, measured 2026-12-24 (2-core AMD EPYC, Zen 5; packings 0 and 1 of the
+full 8 x 6 model, 18,480-18,514 particles, 77,062-78,733 steps; packings 0, 1, 3 of the walled
+slab), per unit width, mean ± sd, the slab's change against the reference's mean:
+
+=========================  ==================  ==================  ==========
+per unit width             reference (2)       slab-walls (3)      verdict
+=========================  ==================  ==================  ==========
+peak F_x (N/m)             13,320 ± 610        12,510 ± 1,100      -6 %, ok
+peak abs F_z (N/m)         2,921 ± 200         2,895 ± 520         -1 %, ok
+removed mass (kg/m)        1.731e-4 ± 0.07e-4  1.786e-4 ± 0.08e-4  +3 %, ok
+chunk mass share           0.983               0.980 ± 0.024       ok
+mean F_x (N/m)             32.9 ± 11           7.8 ± 9.8           -76 %, out
+mean F_z (N/m)             20.3 ± 6.5          2.4 ± 2.9           -88 %, out
+tensile breaks (1/m)       7.26e7 ± 1.0e7      5.50e7 ± 1.8e7      -24 %, out
+shear breaks (1/m)         8.31e7 ± 0.36e7     5.73e7 ± 0.82e7     -31 %, out
+failure mode               2 brittle           3 brittle           same
+engine wall of a run       6,507-6,770 s       590-602 s           11 x
+=========================  ==================  ==================  ==========
+
+So the walled slab is refused as the production fidelity by the issue's rule, on four of the
+eight quantities, and accepted on the four that describe the first push and what comes off:
+the first peak (the only force peak of the stroke), the removed mass (all of the layer, in both)
+and the share of it in chunks.  Both models fail the same way: the first push takes the whole
+layer off its base (99 % of the breaks by 25 µm of travel in the reference, 14-33 µm in the
+slab).  They differ in the debris: the reference's stays in the tool's path longer (F_x above 1 %
+of its peak until 51 µm, the slab's until 26-34 µm), so its steady-window means, which average a
+force near zero (33 against 7.8 N/m, 0.25 % and 0.06 % of the peak), differ by a factor; and
+it breaks more bonds per width, partly because the slab has no bonds across the y faces of its
+row (429 against 466 bonds per µm of width, -8 %), mostly because rows that break against each
+other fragment further (broken fraction 0.31-0.36 against 0.22-0.33).  The third reference
+packing (3) was stopped at step 19,800 of 77,567 to finish the two others in the session: the
+reference's sd is from 2 runs, so the verdict is provisional.  Speed: the reference ran at
+17.9 steps/s (3.3e5 particle-steps/s) on one core beside one other job, the slab at about
+143 steps/s (4.4e5), 11 x less wall time a run (the walls above include time shared with a
+third job and the test suite).  The earlier 8-column runs (2026-12-18, Intel Xeon VM) gave
+first peaks of 3.85 and 4.13 N on packings 0 and 1, against 3.87 and 4.13 N here: the first
+push repeats across machines to 0.5 %, the debris does not.
 """
 from __future__ import annotations
 
