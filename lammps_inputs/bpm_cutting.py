@@ -148,7 +148,7 @@ def write_cutting(cfg, folder: str | Path) -> dict:
                 box=_cut_box(allsph, spec, total))
     _write_coeffs(folder / COEFFS, type_table)
     mu_tool = cfg.tool_friction
-    walls = _wall_lines(cfg, sph, kn_tool, m.stiffness_ratio)
+    walls = _wall_lines(cfg, sph, kn_tool)
     deck = f"""# Orthogonal cutting of the columnar coating (SPEC §2) on LAMMPS bpm/rotational.
 # Written by lammps_inputs/bpm_cutting.py from a {type(cfg).__name__} (do not edit; regenerate instead).
 # {len(sph)} spheres ({int(fixed.sum())} fixed), {len(pairs)} bonds in {len(type_table)} bond types,
@@ -192,7 +192,7 @@ write_dump      coat custom {FINAL_DUMP} id type mol x y z radius vx vy vz modif
     return facts
 
 
-def _wall_lines(cfg, sph: np.ndarray, kn: float, stiffness_ratio: float) -> str:
+def _wall_lines(cfg, sph: np.ndarray, kn: float) -> str:
     """Deck lines of the boundary walls of :func:`yade_scripts.cutting.side_walls`: frictionless
     planes at the outermost particle surfaces of the y faces (``side_walls``) and of the leading
     x face (``end_wall``), with the tool's contact stiffness.  YADE's walls reach from the base
@@ -229,10 +229,12 @@ def _cut_box(sph, spec, travel_m: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def read_cutting(folder: str | Path) -> dict[str, object]:
-    """A finished cut read back: ``t_s``, ``travel_m``, ``force_x_N``, ``force_z_N`` and the
-    intact bonds per sample, the broken bonds split tensile / shear (:func:`bpm.broken_bonds`),
-    the tool's work ∫F_x dx, and the chips (clusters of bonded particles not connected to the
-    fixed base, :func:`yade_scripts.cutting.find_chips`) with their statistics."""
+    """A finished cut read back: ``t_s``, ``travel_m``, ``force_x_N``, ``force_z_N``, the
+    intact bonds and the kinetic energy per sample, the broken bonds split tensile / shear
+    (:func:`bpm.broken_bonds`: totals, and per sample with the unclassed ones, broken before
+    the first bond record, counted as shear), the tool's work ∫F_x dx, and the chips
+    (clusters of bonded particles not connected to the fixed base,
+    :func:`yade_scripts.cutting.find_chips`) with their statistics."""
     from yade_scripts.cutting import chip_statistics, find_chips
 
     folder = Path(folder)
@@ -244,6 +246,9 @@ def read_cutting(folder: str | Path) -> dict[str, object]:
     travel = facts["speed_m_per_s"] * t
     work = float(np.sum(0.5 * (fx[1:] + fx[:-1]) * np.diff(travel)))
     split = broken_bonds(folder)
+    tensile = split["normal_term"] >= split["shear_term"]   # NaN (unclassed): False, shear
+    per_sample = {k: np.searchsorted(np.sort(split["step"][sel]), th["Step"], side="right")
+                  for k, sel in (("tensile_per_sample", tensile), ("shear_per_sample", ~tensile))}
     steps, rec = _local_dump(folder / BONDS_DUMP)
     last = rec[steps == steps.max()] if rec.size else np.empty((0, 2))
     n = facts["particles"]
@@ -257,7 +262,8 @@ def read_cutting(folder: str | Path) -> dict[str, object]:
     chip = find_chips(n, intact, fixed)
     chips = chip_statistics(chip, mass, 5)
     return {"t_s": t, "travel_m": travel, "force_x_N": fx, "force_z_N": fz,
-            "intact": th["v_intact"], "tensile": split["tensile"], "shear": split["shear"],
+            "intact": th["v_intact"], "kinetic_J": th["KinEng"], **per_sample,
+            "tensile": split["tensile"], "shear": split["shear"],
             "unrecorded": split["unrecorded"], "broken": int(facts["bonds"] - len(intact)),
             "bonds": facts["bonds"], "bonds_intact_end": int(len(intact)),
             "work_in_J": work, "chips": chips, "facts": facts}
@@ -282,18 +288,12 @@ def cut(cfg, folder: str | Path, log=None, timeout_s: float = 12 * 3600.0) -> di
     say = log or (lambda msg: None)
     out = run_cutting(cfg, folder, ranks=cfg.lammps_ranks, timeout_s=timeout_s)
     facts = out["facts"]
-    split = broken_bonds(folder)
-    th = read_thermo(Path(folder) / CUT_LOG)
-    step = th["Step"]
-    tens = np.sort(split["step"][split["normal_term"] >= split["shear_term"]])
-    rest = np.sort(split["step"][~(split["normal_term"] >= split["shear_term"])])
     say(f"LAMMPS cut: {facts['steps']} steps on {cfg.lammps_ranks} rank(s) in {out['wall_s']:.0f} s")
     return {
         "t_s": out["t_s"], "travel_m": out["travel_m"], "force_x_N": out["force_x_N"],
         "force_z_N": out["force_z_N"],
-        "tensile": np.searchsorted(tens, step, side="right"),
-        "shear": np.searchsorted(rest, step, side="right"),
-        "unclassed_breaks": int(split["unrecorded"]),
+        "tensile": out["tensile_per_sample"], "shear": out["shear_per_sample"],
+        "unclassed_breaks": int(out["unrecorded"]),
         "chips": out["chips"], "n_particles": facts["particles"], "n_fixed": facts["fixed"],
         "bonds": facts["bonds"], "bonds_created": facts["bonds"],
         "bonds_intact_end": out["bonds_intact_end"],
@@ -301,7 +301,7 @@ def cut(cfg, folder: str | Path, log=None, timeout_s: float = 12 * 3600.0) -> di
         "cross_column_pairs": facts["cross_column_bonds"], "dt_s": facts["dt_s"],
         "steps": facts["steps"], "dt_limit_s": facts["dt_s"] / cfg.dt_safety,
         "dt_ratio_max": cfg.dt_safety, "work_in_J": out["work_in_J"],
-        "kinetic_end_J": float(th["KinEng"][-1]), "kinetic_max_J": float(th["KinEng"].max()),
+        "kinetic_end_J": float(out["kinetic_J"][-1]), "kinetic_max_J": float(out["kinetic_J"].max()),
         "first_contact_travel_m": facts["first_contact_travel_m"],
         "engine_wall_s": out["wall_s"], "resumed_from_step": None, "checkpoints": 0,
         "material": cfg.material(), "engine": "lammps", "ranks": cfg.lammps_ranks,
