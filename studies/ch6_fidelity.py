@@ -11,6 +11,9 @@ past first contact) at several fidelities, each a legitimate reduction of the fu
   YADE's periodic cell cannot hold the tool, which spans the row);
 * ``slab-walls-massN``  the walled row with density scaling by N (time step x sqrt N;
   inertia of the chips x N);
+* ``rowN-walls``  N columns across y between the same walls (N = 2, 3): the row has the
+  bonds across its inner y faces that the one-column slab lacks, and neighbouring columns
+  that break against each other, at N x the slab's cost;
 * ``short``       fewer columns ahead of the tool (nx / 2), the same stroke;
 * ``coarse``      particles 1.5 x larger (3.4 x fewer; solid fraction 0.48, since a
   column only 3.3 diameters wide jams earlier).
@@ -98,7 +101,7 @@ from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
 FIDELITIES = ("reference", "slab", "slab-walls", "slab-walls-mass10", "slab-walls-mass100",
-              "short", "coarse")
+              "row2-walls", "row3-walls", "short", "coarse")
 
 
 @dataclass(frozen=True)
@@ -141,6 +144,8 @@ def variant(ref: CuttingConfig, name: str) -> CuttingConfig:
         rest = name[len("slab-walls"):]
         return replace(slab, mass_scale=ref.mass_scale * float(rest[len("-mass"):])) if rest \
             else slab
+    if name.startswith("row") and name.endswith("-walls"):
+        return replace(ref, ny=int(name[3:-len("-walls")]), side_walls=True)
     if name == "short":
         return replace(ref, nx=max(1, ref.nx // 2))
     if name == "coarse":
@@ -182,6 +187,8 @@ def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
     for k in ("broken_tensile", "broken_shear"):
         if k in metrics:
             out[f"{k}_per_m"] = metrics[k] / w
+    if "cutting_energy_J" in metrics:
+        out["cutting_energy_J_per_m"] = metrics["cutting_energy_J"] / w
     if "chips" in metrics:
         out["removed_mass_kg_per_m"] = metrics["chips"]["removed_mass_kg"] / w
     return out
@@ -194,6 +201,7 @@ QUANTITIES = {
     "peak |F_z| (N/m)": lambda m: m["peak_force_z_N_per_m"],
     "tensile breaks (1/m)": lambda m: m["broken_tensile_per_m"],
     "shear breaks (1/m)": lambda m: m["broken_shear_per_m"],
+    "cutting energy (J/m)": lambda m: m["cutting_energy_J_per_m"],
     "removed mass (kg/m)": lambda m: m["removed_mass_kg_per_m"],
     "chunk mass share": lambda m: m["chips"]["chunk_mass_share"],
 }
@@ -218,7 +226,10 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
         page.note(f"Judged against '{ref_name}', not the full model: this compares reductions "
                   "among themselves; the production decision needs the full model as reference.")
     names = [ref_name] + [f for f in cfg.fidelities if f in groups and f != ref_name]
-    rows = compare_ensembles({n: [o.metrics for o in groups[n]] for n in names}, QUANTITIES,
+    # per width from the raw metrics and each run's configuration, so that runs stored before a
+    # quantity was added still give it
+    per_width = {n: [_per_width(o.metrics, o.spec.config) for o in groups[n]] for n in names}
+    rows = compare_ensembles(per_width, QUANTITIES,
                              ref_name, cfg.tolerance)
     walls = {n: float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]])) for n in names}
     if len(cfg.packings) < 3:
@@ -249,7 +260,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
                    "of a run against the change of the ensemble mean, error bars one standard "
                    "deviation over packings.", ref_name)
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    chip_histogram(ax, {n: [o.metrics for o in groups[n]] for n in names})
+    chip_histogram(ax, per_width)
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
                 "packings (per run).")
     plt.close(fig)

@@ -101,6 +101,13 @@ def test_calibrated_cohfrict_cut_conserves_bonds(tmp_path):
     broken = int(out["tensile"][-1] + out["shear"][-1])
     assert broken > 0 and out["bonds"] - out["bonds_intact_end"] == broken
     assert out["tensile"][-1] > 0  # the calibrated set fails in tension too
+    # the ParaView fields: each broken bond is counted on both of its particles
+    import meshio
+
+    f = meshio.read(tmp_path / "final_particles.vtu").point_data
+    assert f["broken_bonds"].sum() == 2 * broken
+    assert f["broken_tensile"].sum() == 2 * out["tensile"][-1]
+    assert f["broken_shear"].sum() == 2 * out["shear"][-1]
 
 
 @pytest.mark.yade
@@ -129,6 +136,8 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert variant(ref, "slab").ny == 1 and not variant(ref, "slab").side_walls
     walls = variant(ref, "slab-walls-mass10")
     assert (walls.ny, walls.side_walls, walls.mass_scale) == (1, True, 10.0)
+    assert (variant(ref, "row3-walls").ny, variant(ref, "row3-walls").side_walls) == (3, True)
+    assert run_cost(variant(ref, "row2-walls"), ref) == pytest.approx(1 / 3)
     assert (variant(ref, "short").nx, variant(ref, "short").travel_m) == (4, ref.travel_m)
     assert variant(ref, "coarse").radius_m == pytest.approx(1.5 * ref.radius_m)
     # particle-steps: a sixth of the particles, sqrt(10) fewer steps

@@ -498,6 +498,30 @@ class BondTracker:
 _TRACKER: BondTracker | None = None
 
 
+def broken_bonds_per_body(ids) -> dict[str, np.ndarray]:
+    """Broken bonds each body of ``ids`` took part in: ``broken`` and, where the law gives the
+    split, ``tensile`` and ``shear`` (float arrays, for ParaView).
+
+    JCFpm keeps the count on the body (``JCFpmState.nbBrokenBonds``, no split per body);
+    CohFrict has none, so its counts come from the :class:`BondTracker`'s broken pairs as of
+    its last :meth:`~BondTracker.update`; CPM has neither (NaN)."""
+    from yade import O
+
+    ids = list(ids)
+    law = _law_of_scene()
+    if law == "cohfrict" and _TRACKER is not None:
+        index = {b: k for k, b in enumerate(ids)}
+        out = {m: np.zeros(len(ids)) for m in ("tensile", "shear")}
+        for (a, b), mode in _TRACKER.broken.items():
+            for body in (a, b):
+                if body in index:
+                    out[mode][index[body]] += 1.0
+        return {"broken": out["tensile"] + out["shear"], **out}
+    if law == "jcfpm":
+        return {"broken": np.array([float(O.bodies[i].state.nbBrokenBonds) for i in ids])}
+    return {"broken": np.full(len(ids), np.nan)}
+
+
 def bond_counts(initial_bonds: int | None = None, cheap: bool = False) -> dict[str, int]:
     """Intact bonds and broken bonds split into tensile and shear.
 

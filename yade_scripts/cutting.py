@@ -373,12 +373,15 @@ def write_frame(path_prefix: Path, ids: list[int], column_id: np.ndarray, chip: 
     import meshio
     from yade import O
 
+    from yade_scripts import bonded_material as bm
+
     pos = np.array([O.bodies[i].state.pos for i in ids])
     rad = np.array([O.bodies[i].shape.radius for i in ids])
-    broken = np.array([getattr(O.bodies[i].state, "nbBrokenBonds", 0) for i in ids], float)
+    broken = bm.broken_bonds_per_body(ids)
     s1, vm = _stresses(ids)
-    data = {"radius_m": rad, "column_id": column_id.astype(float), "broken_bonds": broken,
+    data = {"radius_m": rad, "column_id": column_id.astype(float), "broken_bonds": broken["broken"],
             "sigma_1_Pa": s1, "von_mises_Pa": vm}
+    data.update({f"broken_{m}": broken[m] for m in ("tensile", "shear") if m in broken})
     if chip is not None:
         data["chip_id"] = chip.astype(float)
     meshio.write(f"{path_prefix}_particles.vtu",
