@@ -202,6 +202,8 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
         "material": to_dict(out["material"]),
         "uncalibrated": run_cfg.params == "",
         "engine": run_cfg.engine,
+        # where the bonds broke (columns, x faces, y faces); CohFrict on YADE only
+        **({"broken_by_site": out["broken_by_site"]} if "broken_by_site" in out else {}),
     }
 
 

@@ -187,11 +187,62 @@ def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
     for k in ("broken_tensile", "broken_shear"):
         if k in metrics:
             out[f"{k}_per_m"] = metrics[k] / w
+    site = metrics.get("broken_by_site")
+    if site is None and cfg.ny == 1 and "broken_tensile" in metrics:
+        site = {"y_face": {"bonds": 0, "tensile": 0, "shear": 0}}   # one row has no y faces
+    if site is not None:
+        y = site["y_face"]
+        for k in ("tensile", "shear"):
+            out[f"broken_{k}_columns_x_faces_per_m"] = (metrics[f"broken_{k}"] - y[k]) / w
+        out["y_face_broken_fraction"] = ((y["tensile"] + y["shear"]) / y["bonds"] if y["bonds"]
+                                         else float("nan"))
     if "cutting_energy_J" in metrics:
         out["cutting_energy_J_per_m"] = metrics["cutting_energy_J"] / w
     if "chips" in metrics:
         out["removed_mass_kg_per_m"] = metrics["chips"]["removed_mass_kg"] / w
     return out
+
+
+def _with_site_split(outcome) -> dict:
+    """A run's metrics with ``broken_by_site``: its own, or that of ``broken_by_site.json`` in its
+    folder (:func:`site_split_from_checkpoint`, for runs that finished before the split was
+    recorded)."""
+    import json
+
+    m = outcome.metrics
+    f = outcome.folder.path / "broken_by_site.json"
+    if "broken_by_site" not in m and f.exists():
+        m = dict(m, broken_by_site=json.loads(f.read_text())["broken_by_site"])
+    return m
+
+
+def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
+    """``broken_by_site`` of a finished run, from a checkpoint that one of its attempts left
+    (``<run>/attempts/*/checkpoint``) or a copy of one, written to ``<run>/broken_by_site.json``
+    with its source and step.  The split is that of the checkpoint's step: bonds broken after
+    it are missing (the report takes the y-face breaks from it and the rest from the run's
+    final totals, so only y-face bonds that broke later are lost; the file records how many
+    y-face bonds were still intact)."""
+    import json
+    import pickle
+    from pathlib import Path
+
+    from tbcrun.config import from_mapping
+    from yade_scripts.cutting import broken_by_site
+
+    run_dir, checkpoint_dir = Path(run_dir), Path(checkpoint_dir)
+    cfg = from_mapping(CuttingConfig, json.loads((run_dir / "config.json").read_text())["config"])
+    st = pickle.loads((checkpoint_dir / "state.pkl").read_bytes())
+    tracker = st["tracker"]
+    # the layer's particles are the first bodies, in the layer's order (cutting.build)
+    column_of = {k: int(c) for k, c in enumerate(cfg.layer().column_id)}
+    split = broken_by_site(tracker.initial, tracker.broken, column_of, cfg.nx)
+    y = split["y_face"]
+    rec = {"broken_by_site": split, "source": str(checkpoint_dir), "step": st["step"],
+           "n_steps": st["n_steps"], "y_face_bonds_intact_at_step": y["bonds"] - y["tensile"]
+           - y["shear"]}
+    (run_dir / "broken_by_site.json").write_text(json.dumps(rec, indent=1))
+    return rec
 
 
 QUANTITIES = {
@@ -202,6 +253,10 @@ QUANTITIES = {
     "tensile breaks (1/m)": lambda m: m["broken_tensile_per_m"],
     "shear breaks (1/m)": lambda m: m["broken_shear_per_m"],
     "cutting energy (J/m)": lambda m: m["cutting_energy_J_per_m"],
+    "tensile breaks in columns, x faces (1/m)":
+        lambda m: m["broken_tensile_columns_x_faces_per_m"],
+    "shear breaks in columns, x faces (1/m)": lambda m: m["broken_shear_columns_x_faces_per_m"],
+    "y-face bonds broken (fraction)": lambda m: m["y_face_broken_fraction"],
     "removed mass (kg/m)": lambda m: m["removed_mass_kg_per_m"],
     "chunk mass share": lambda m: m["chips"]["chunk_mass_share"],
 }
@@ -228,7 +283,8 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     names = [ref_name] + [f for f in cfg.fidelities if f in groups and f != ref_name]
     # per width from the raw metrics and each run's configuration, so that runs stored before a
     # quantity was added still give it
-    per_width = {n: [_per_width(o.metrics, o.spec.config) for o in groups[n]] for n in names}
+    per_width = {n: [_per_width(_with_site_split(o), o.spec.config) for o in groups[n]]
+                 for n in names}
     rows = compare_ensembles(per_width, QUANTITIES,
                              ref_name, cfg.tolerance)
     walls = {n: float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]])) for n in names}
@@ -282,3 +338,10 @@ STUDY = Study(
            "fidelities": ("reference", "slab-walls"), "packings": (0, 1)},
     description=__doc__,
 )
+
+
+if __name__ == "__main__":   # python -m studies.ch6_fidelity RUN_DIR CHECKPOINT_DIR
+    import sys
+
+    r = site_split_from_checkpoint(sys.argv[1], sys.argv[2])
+    print({k: v for k, v in r.items() if k != "source"})

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import math
 
 import numpy as np
 import pytest
@@ -24,6 +25,19 @@ def test_find_chips_on_a_known_graph():
     assert stats["n_chips"] == 3 and stats["removed_mass_kg"] == 6.0
     assert stats["fine_mass_share"] == pytest.approx(3 / 6)  # chips of 2 and 1 particles
     assert stats["largest_chip_particles"] == 3
+
+
+def test_broken_bonds_by_site_on_a_known_layout():
+    from yade_scripts.cutting import broken_by_site
+
+    # 2 x 2 columns (id = iy nx + ix); bodies 0-1 in column 0, 2 in 1, 3 in 2, 4 in 3
+    column_of = {0: 0, 1: 0, 2: 1, 3: 2, 4: 3}
+    initial = [(0, 1), (1, 2), (0, 3), (2, 4), (3, 4), (1, 4)]
+    broken = {(1, 2): "shear", (0, 3): "tensile", (1, 4): "tensile", (3, 4): "shear"}
+    s = broken_by_site(initial, broken, column_of, nx=2)
+    assert s["column"] == {"bonds": 1, "tensile": 0, "shear": 0}
+    assert s["x_face"] == {"bonds": 2, "tensile": 0, "shear": 2}      # (1, 2), (3, 4)
+    assert s["y_face"] == {"bonds": 3, "tensile": 2, "shear": 0}      # (0, 3), (2, 4), (1, 4)
 
 
 def test_failure_mode_rule():
@@ -101,6 +115,13 @@ def test_calibrated_cohfrict_cut_conserves_bonds(tmp_path):
     broken = int(out["tensile"][-1] + out["shear"][-1])
     assert broken > 0 and out["bonds"] - out["bonds_intact_end"] == broken
     assert out["tensile"][-1] > 0  # the calibrated set fails in tension too
+    # by site: every bond and every broken one sits in a column or on an x face (one row)
+    site = out["broken_by_site"]
+    assert sum(v["bonds"] for v in site.values()) == out["bonds"]
+    assert site["y_face"] == {"bonds": 0, "tensile": 0, "shear": 0}
+    for k in ("tensile", "shear"):
+        assert sum(v[k] for v in site.values()) == out[k][-1]
+    assert (site["x_face"]["bonds"] > 0) == (cfg.interface == "weak")   # "none" erases them
     # the ParaView fields: each broken bond is counted on both of its particles
     import meshio
 
@@ -152,6 +173,15 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert m["mean_force_x_N_per_m"] == pytest.approx(3.0 / 300e-6)
     assert m["broken_tensile_per_m"] == pytest.approx(30 / 300e-6)
     assert m["removed_mass_kg_per_m"] == pytest.approx(1e-9 / 300e-6)
+    # breaks in columns and on x faces: the totals less those on y faces
+    site = {"y_face": {"bonds": 40, "tensile": 10, "shear": 20}}
+    m = _per_width({"broken_tensile": 30, "broken_shear": 50, "broken_by_site": site}, ref)
+    assert m["broken_tensile_columns_x_faces_per_m"] == pytest.approx(20 / 300e-6)
+    assert m["broken_shear_columns_x_faces_per_m"] == pytest.approx(30 / 300e-6)
+    assert m["y_face_broken_fraction"] == pytest.approx(0.75)
+    one_row = _per_width({"broken_tensile": 30, "broken_shear": 50}, variant(ref, "slab-walls"))
+    assert one_row["broken_shear_columns_x_faces_per_m"] == pytest.approx(50 / 50e-6)
+    assert math.isnan(one_row["y_face_broken_fraction"])
     with pytest.raises(ConfigError, match="unknown \\['faster'\\]"):
         FidelityConfig(fidelities=("reference", "faster"))
     with pytest.raises(ConfigError, match="must include judge_against = .reference."):

@@ -38,7 +38,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -390,6 +390,35 @@ def write_frame(path_prefix: Path, ids: list[int], column_id: np.ndarray, chip: 
                  meshio.Mesh(tool_points_m, [("triangle", tool_triangles)]))
 
 
+SITES = ("column", "x_face", "y_face")
+
+
+def broken_by_site(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, int], str],
+                   column_of: dict[int, int], nx: int) -> dict[str, dict[str, int]]:
+    """Bonds and broken bonds (tensile, shear) by where they sit: inside a ``column``, across
+    an ``x_face`` (two columns of one row along x) or a ``y_face`` (two rows).
+
+    ``initial``: the bonded pairs of body ids at the start; ``broken``: pair -> "tensile" |
+    "shear" (the :class:`~yade_scripts.bonded_material.BondTracker`'s record);
+    ``column_of``: body id -> column id = iy nx + ix (:mod:`geometry.dem_columns`).  The sites
+    differ in kind: the faces are the intercolumnar gaps (the weak lateral bonds of
+    ``interface="weak"``), the columns the coating itself; and a reduced model between side
+    walls has fewer y faces per width than the full model (none in one row), so the sites are
+    compared one by one (``studies/ch6_fidelity.py``)."""
+    def site(a: int, b: int) -> str:
+        ca, cb = column_of[a], column_of[b]
+        if ca == cb:
+            return "column"
+        return "x_face" if ca // nx == cb // nx else "y_face"
+
+    out = {k: {"bonds": 0, "tensile": 0, "shear": 0} for k in SITES}
+    for a, b in initial:
+        out[site(a, b)]["bonds"] += 1
+    for (a, b), mode in broken.items():
+        out[site(a, b)][mode] += 1
+    return out
+
+
 def particle_motion(ids: list[int]) -> tuple[float, float]:
     """Translational plus rotational kinetic energy [J] and the largest speed [m/s] of the
     bodies ``ids``, in one pass (YADE's ``State.inertia`` is the diagonal of the inertia
@@ -585,6 +614,10 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         "resumed_from_step": st["resumed_from_step"], "checkpoints": st["checkpoints"],
         "material": scene["material"],
     })
+    if bm._TRACKER is not None:   # CohFrict: the tracker knows every broken pair
+        out["broken_by_site"] = broken_by_site(
+            bm._TRACKER.initial, bm._TRACKER.broken,
+            {b: int(c) for b, c in zip(ids, layer.column_id)}, cfg.nx)
     return out
 
 
