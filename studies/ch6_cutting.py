@@ -268,14 +268,18 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     for o in outcomes:
         m = o.metrics
         liu = float(liu_cutting_force(m["depth_m"], width))
+        site = m.get("broken_by_site")
+        where = ("; ".join(f"{k.replace('_', ' ')} {v['tensile']}/{v['shear']} of {v['bonds']}"
+                           for k, v in site.items() if v["bonds"]) if site else "—")
         rows.append([o.spec.name, m["n_particles"], m["mean_force_x_N"], m["peak_force_x_N"], liu,
-                     m["cutting_energy_J"], m["broken_tensile"], m["broken_shear"],
+                     m["cutting_energy_J"], m["broken_tensile"], m["broken_shear"], where,
                      m["chips"]["n_chips"], m["chips"]["fine_mass_share"],
                      m["force_period_s"] * 1e6, m["column_period_s"] * 1e6, m["failure_mode"],
                      o.wall_time_s])
     page.table("Per run (steady stage: travel beyond a quarter of the stroke)",
                ["run", "particles", "mean F_x (N)", "peak F_x (N)", "Liu F_x (N)",
-                "energy (J)", "tensile", "shear", "chips", "fine mass share",
+                "energy (J)", "tensile", "shear", "tensile/shear by site", "chips",
+                "fine mass share",
                 "force period (µs)", "column width/speed (µs)", "mode", "wall (s)"], rows,
                csv_name="runs.csv")
     _series_figures(cfg, outcomes, page, d_c, width)
