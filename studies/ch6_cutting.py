@@ -84,11 +84,12 @@ class CuttingStudyConfig(Config):
     # The production candidate: one row of 8 columns between frictionless walls (mirror
     # planes: the inside of a wide cut), the calibrated material, no density scaling, the
     # measured step (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 2026-12-24,
-    # 2 reference packings, 3 slab packings) it gives the first peak (-6 %), peak F_z (-1 %),
-    # removed mass (+3 %), chunk share and failure mode, but 24-31 % fewer broken bonds per
-    # width and much smaller steady-window means (debris leaves the path sooner): refused by
-    # the rule.  Not yet replaced: a row of 2-3 columns across (ny = 2-3, walled, with
-    # the bonds across y that one row lacks) is the next candidate (see ch6-fidelity's page).
+    # 3 packings each) it gives the first peak (-6 %), peak F_z, cutting energy (-16 %),
+    # removed mass, chunk share, failure mode and the shear breaks in the columns and on the
+    # x faces (+3 %), but 21 % fewer tensile breaks there (band 17 %), no y faces (the full
+    # model breaks 99.6 % of its, 37 bonds per µm of width) and far smaller steady-window
+    # means (debris leaves the path sooner): refused by the rule, and still the best
+    # measured reduction (a walled row of two is no better at 1.9 x the cost).
     scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
@@ -221,7 +222,14 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
     if scene.ny == 1 and scene.side_walls and scene.nx >= 8 and scene.mass_scale == 1.0:
         page.note("Reduced model: one row of columns between frictionless walls (mirror planes), "
                   "the production candidate; its equality with the full 8 x 6 model is judged by "
-                  "the packing ensembles of ch6-fidelity (see its page), not assumed.")
+                  "the packing ensembles of ch6-fidelity (see its page), not assumed.  Measured "
+                  "there (3 packings each, 100 µm past contact): it gives the full model's first "
+                  "peak, peak F_z, cutting energy, removed mass, chunk share, failure mode and "
+                  "shear breaks in the columns, but 21 % fewer tensile breaks in the columns, no "
+                  "y faces between rows (the full model breaks 99.6 % of its y-face bonds, 37 per "
+                  "µm of width, at the first push) and far smaller steady-window means, which "
+                  "average the debris left in the tool's path after the layer has gone: read the "
+                  "broken-bond totals and the mean forces below with that in mind.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

@@ -51,43 +51,57 @@ shed the first column's top as one chunk of about 370 particles at a first peak 
 0.16 N, the third broke it up (0.45 N, 3,317 tensile breaks).
 
 With lateral bonds (``interface="weak"``, 0.1), the production scene, over 100 µm past contact:
-the reference ensemble, measured 2026-12-24 (2-core AMD EPYC, Zen 5; packings 0 and 1 of the
+the reference ensemble, measured 2026-12-24 (2-core AMD EPYC, Zen 5; packings 0, 1, 3 of the
 full 8 x 6 model, 18,480-18,514 particles, 77,062-78,733 steps; packings 0, 1, 3 of the walled
-slab), per unit width, mean ± sd, the slab's change against the reference's mean:
+slab and of the walled row of two), per unit width, mean ± sd, the change against the
+reference's mean:
 
-=========================  ==================  ==================  ==========
-per unit width             reference (2)       slab-walls (3)      verdict
-=========================  ==================  ==================  ==========
-peak F_x (N/m)             13,320 ± 610        12,510 ± 1,100      -6 %, ok
-peak abs F_z (N/m)         2,921 ± 200         2,895 ± 520         -1 %, ok
-removed mass (kg/m)        1.731e-4 ± 0.07e-4  1.786e-4 ± 0.08e-4  +3 %, ok
-chunk mass share           0.983               0.980 ± 0.024       ok
-mean F_x (N/m)             32.9 ± 11           7.8 ± 9.8           -76 %, out
-mean F_z (N/m)             20.3 ± 6.5          2.4 ± 2.9           -88 %, out
-tensile breaks (1/m)       7.26e7 ± 1.0e7      5.50e7 ± 1.8e7      -24 %, out
-shear breaks (1/m)         8.31e7 ± 0.36e7     5.73e7 ± 0.82e7     -31 %, out
-failure mode               2 brittle           3 brittle           same
-engine wall of a run       6,507-6,770 s       590-602 s           11 x
-=========================  ==================  ==================  ==========
+==========================  ==================  ==================  ==================
+per unit width              reference (3)       slab-walls (3)      row2-walls (3)
+==========================  ==================  ==================  ==================
+peak F_x (N/m)              13,330 ± 430        -6 %, ok            -0 %, ok
+peak abs F_z (N/m)          2,888 ± 150         +0 %, ok            +4 %, ok
+removed mass (kg/m)         1.748e-4 ± 0.06e-4  +2 %, ok            -3 %, ok
+chunk mass share            0.977 ± 0.010       +0 %, ok            +1 %, ok
+cutting energy (J/m)        0.069 ± 0.014       -16 %, ok           -37 %, out
+mean F_x (N/m)              49 ± 28             -84 %, out          -97 %, out
+mean F_z (N/m)              38 ± 30             -94 %, out          -99 %, out
+tensile breaks (1/m)        7.80e7 ± 1.2e7      -30 %, out          -30 %, out
+shear breaks (1/m)          8.43e7 ± 0.34e7     -32 %, out          -18 %, out
+ in columns, x faces: t     6.97e7 ± 1.2e7      -21 %, out          -29 % (1 run)
+ in columns, x faces: s     5.59e7 ± 0.35e7     +3 %, ok            -1 % (1 run)
+y-face bonds broken         0.9957 ± 0.0005     none (one row)      0.991 (1 run)
+failure mode                3 brittle           3 brittle           3 brittle
+engine wall of a run        6,266 s             597 s               1,139 s
+==========================  ==================  ==================  ==================
 
-So the walled slab is refused as the production fidelity by the issue's rule, on four of the
-eight quantities, and accepted on the four that describe the first push and what comes off:
-the first peak (the only force peak of the stroke), the removed mass (all of the layer, in both)
-and the share of it in chunks.  Both models fail the same way: the first push takes the whole
-layer off its base (99 % of the breaks by 25 µm of travel in the reference, 14-33 µm in the
-slab).  They differ in the debris: the reference's stays in the tool's path longer (F_x above 1 %
-of its peak until 51 µm, the slab's until 26-34 µm), so its steady-window means, which average a
-force near zero (33 against 7.8 N/m, 0.25 % and 0.06 % of the peak), differ by a factor; and
-it breaks more bonds per width, partly because the slab has no bonds across the y faces of its
-row (429 against 466 bonds per µm of width, -8 %), mostly because rows that break against each
-other fragment further (broken fraction 0.31-0.36 against 0.22-0.33).  The third reference
-packing (3) was stopped at step 19,800 of 77,567 to finish the two others in the session: the
-reference's sd is from 2 runs, so the verdict is provisional.  Speed: the reference ran at
-17.9 steps/s (3.3e5 particle-steps/s) on one core beside one other job, the slab at about
-143 steps/s (4.4e5), 11 x less wall time a run (the walls above include time shared with a
-third job and the test suite).  The earlier 8-column runs (2026-12-18, Intel Xeon VM) gave
-first peaks of 3.85 and 4.13 N on packings 0 and 1, against 3.87 and 4.13 N here: the first
-push repeats across machines to 0.5 %, the debris does not.
+The breaks are split by site (:func:`yade_scripts.cutting.broken_by_site`; the three reference
+runs and row2's packing 3 from checkpoints at 29, 33, 99 and 84 µm past contact, which hold
+98-100 % of the breaks and all but 20-54 of each run's y-face bonds broken; row2's packings 0
+and 1 finished before the split was recorded and left no checkpoint).  That split explains
+most of the deficit in the totals: the y faces between rows break entirely in the full model
+(99.6 % of its 37 y-face bonds per µm of width: 2.8e7 shear and 0.8e7 tensile breaks per m, a
+third of all its shear breaks) and in the walled row of two (99.1 %), and the one-row slab has
+no y faces at all.  In the columns and on the x faces, the slab's shear breaks agree (+3 %) and
+its tensile breaks are 21 % fewer, outside the band (17 %) though only 1.4 standard errors of
+the slab's mean (its packing 1 shed the layer almost whole, 12 chips).  So the walled slab is
+refused as the production fidelity by the issue's rule, on the tensile breaks in the columns,
+the y faces it does not have and the steady-window means, and accepted on everything that
+describes the cut itself: the first peak (the only force peak of the stroke), peak F_z, the
+cutting energy, the removed mass (all of the layer, in every model) and the share of it in
+chunks, the shear breaks and the failure mode.  The steady-window means (travel beyond a
+quarter of the stroke) average the debris left in the tool's path after the layer has gone,
+0.4 % of the peak in the reference, whose debris stays longer (F_x above 1 % of its peak until
+51 µm, the slab's until 26-34 µm).  The row of two is no better than the slab at 1.9 x its
+cost (its energy -37 %, its column tensile breaks -29 % on one run), so a wider walled row is
+not the way on; the slab stays the production candidate of ``make ch6``, with the y-face
+breaks of the full model quoted beside its totals.  Both models fail the same way: the first
+push takes the whole layer off its base (99 % of the breaks by 25 µm of travel in the
+reference, 14-33 µm in the slab).  Speed: the reference ran at 16-18 steps/s (3.0-3.3e5
+particle-steps/s) on one core beside one other job, the slab at about 143 steps/s (4.4e5),
+10 x less wall time a run.  The earlier 8-column runs (2026-12-18, Intel Xeon VM) gave first
+peaks of 3.85 and 4.13 N on packings 0 and 1, against 3.87 and 4.13 N here: the first push
+repeats across machines to 0.5 %, the debris does not.
 """
 from __future__ import annotations
 
@@ -110,7 +124,7 @@ class FidelityConfig(Config):
     # (see studies/ch6_cutting.py)
     reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0,
                                                    interface="weak", interface_factor=0.1))
-    fidelities: tuple[str, ...] = param(("reference", "slab-walls"),
+    fidelities: tuple[str, ...] = param(("reference", "slab-walls", "row2-walls"),
                                         doc="fidelities to run; 'reference' must be one")
     # seed 2 is left out: its column (7, 0) does not pack at the solid fraction 0.55 (largest
     # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)

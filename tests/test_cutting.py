@@ -166,7 +166,7 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert run_cost(variant(ref, "coarse"), ref) == pytest.approx(1.5 ** -4)
     specs = STUDY.design(FidelityConfig())
     assert [s.name for s in specs][:3] == ["reference-p0", "reference-p1", "reference-p3"]
-    assert len({s.run_id for s in specs}) == 6 and {s.config.packing_seed for s in specs} == {0, 1, 3}
+    assert len({s.run_id for s in specs}) == 9 and {s.config.packing_seed for s in specs} == {0, 1, 3}
     assert {s.config.interface for s in specs} == {"weak"}     # lateral bonds: see ch6_cutting
     m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0, "broken_tensile": 30,
                     "chips": {"removed_mass_kg": 1e-9}}, ref)
