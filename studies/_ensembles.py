@@ -62,8 +62,9 @@ def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[
 def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str, caption: str,
                    reference: str) -> None:
     """Mean wall time of a variant's runs against the change of its mean (%), with error bars
-    of one standard deviation of the variant's runs relative to the reference mean; the grey
-    band is the acceptance band of the first quantity."""
+    of one standard deviation of the variant's runs relative to the reference mean, one marker
+    per quantity (spread a little along the time axis so that they do not hide each other),
+    filled where the mean lies in that quantity's acceptance band, hollow where it does not."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -71,28 +72,32 @@ def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str
 
     names = list(rows[0]["quantities"])
     ref = next(r for r in rows if r["variant"] == reference)
-    fig, ax = plt.subplots(figsize=(6.6, 4.3))
+    fig, ax = plt.subplots(figsize=(9.0, 4.3))
     for k, q in enumerate(names):
         rq = ref["quantities"][q]
+        spread = 1.04 ** (k - (len(names) - 1) / 2)
         for r in rows:
             v = r["quantities"][q]
             if not v["n"] or not math.isfinite(v["change"]):
                 continue
             err = 100 * v["sd"] / abs(rq["mean"]) if rq["mean"] else 0.0
-            ax.errorbar([walls[r["variant"]]], [100 * v["change"]], yerr=[err], fmt="osD^v"[k % 5],
-                        color=f"C{k}", capsize=3, label=q if r is rows[0] else None)
-            if k == 0:
-                ax.annotate(r["variant"], (walls[r["variant"]], 100 * v["change"]),
-                            xytext=(4, 4), textcoords="offset points", fontsize=8)
-    rq = ref["quantities"][names[0]]
-    if rq["n"] and rq["mean"]:
-        b = 100 * rq["band"] / abs(rq["mean"])
-        ax.axhspan(-b, b, color="0.85", zorder=0, label=f"acceptance band ({names[0]})")
+            col = plt.cm.tab20(k % 20)
+            ax.errorbar([walls[r["variant"]] * spread], [100 * v["change"]], yerr=[err],
+                        fmt="osD^v<>p"[k % 8], color=col, capsize=3,
+                        mfc=col if v["accepted"] else "none",
+                        label=q if r is rows[0] else None)
+    for r in rows:
+        ax.annotate(r["variant"] + ("" if r["variant"] == reference else
+                                    (": accepted" if r["accepted"] else ": refused")),
+                    (walls[r["variant"]], 1.0), xycoords=("data", "axes fraction"),
+                    xytext=(0, 4), textcoords="offset points", fontsize=8, ha="center")
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xscale("log")
     ax.set_xlabel("mean wall time of a run (s)")
     ax.set_ylabel(f"change of the mean against '{reference}' (%)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5),
+              title="hollow: outside its band", title_fontsize=7)
+    fig.tight_layout()
     page.figure(fig, slug, caption)
     plt.close(fig)
 
