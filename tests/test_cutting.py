@@ -277,6 +277,7 @@ def test_interrupted_cut_resumes_from_its_checkpoint_to_round_off(tmp_path):
     assert abs(int(resumed["tensile"][-1]) - int(whole["tensile"][-1])) <= 1
     assert abs(int(resumed["shear"][-1]) - int(whole["shear"][-1])) <= 1
     assert resumed["work_in_J"] == pytest.approx(whole["work_in_J"], rel=1e-6)
+    assert resumed["work_step_J"] == pytest.approx(whole["work_step_J"], rel=1e-6)
     # another configuration's checkpoint is refused, never resumed
     with pytest.raises(checkpoint.CheckpointMismatch, match="refusing to resume"):
         run(_short_cut(depth_m=16e-6), tmp_path / "other", resume_from=[tmp_path / "cut"])

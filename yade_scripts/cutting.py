@@ -290,7 +290,8 @@ def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
 def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     """Create the scene in YADE's ``O``; returns ids and bookkeeping."""
     from yade import O, ymport
-    from yade.wrapper import Bo1_Facet_Aabb, Ig2_Facet_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom6D
+    from yade.wrapper import (Bo1_Facet_Aabb, Ig2_Facet_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom6D,
+                              PyRunner)
 
     from geometry.mesh import write_mesh
     from geometry.tool import tool_mesh
@@ -337,6 +338,7 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     for i in tool_ids:
         O.bodies[i].state.vel = (-cfg.speed_m_per_s, 0, 0)
     wall_ids = side_walls(cfg, layer, mat_cfg) if cfg.side_walls or cfg.end_wall else []
+    O.engines = O.engines + [PyRunner(iterPeriod=1, command=TOOL_WORK_COMMAND, label="tool_work")]
     collider = next(e for e in O.engines if "Collider" in type(e).__name__)
     loop = next(e for e in O.engines if type(e).__name__ == "InteractionLoop")
     collider.boundDispatcher.functors = list(collider.boundDispatcher.functors) + [Bo1_Facet_Aabb()]
@@ -435,6 +437,26 @@ def particle_motion(ids: list[int]) -> tuple[float, float]:
         e += 0.5 * st.mass * v2 + 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2
                                          + inertia[2] * w[2] ** 2)
     return e, math.sqrt(v2_max)
+
+
+# The tool's work summed every step (:func:`_add_tool_work`, a PyRunner of the scene): the samples
+# of F_x every ``every`` steps miss a contact that begins and ends between two of them (a
+# particle struck at 8 m/s leaves the tool within tens of steps), and the energy check must not
+# read the kinetic energy it gave as energy created.
+_TOOL_WORK = {"J": 0.0, "ids": (), "speed": 0.0}
+TOOL_WORK_COMMAND = "from yade_scripts.cutting import _add_tool_work; _add_tool_work()"
+
+
+def _add_tool_work() -> None:
+    """W += v F_x dt: the tool moves at the constant speed v along -x, and F_x (on the tool,
+    +x against the motion) is the force it overcomes; runs after NewtonIntegrator, whose
+    force sync the sums read."""
+    from yade import O
+
+    fx = 0.0
+    for i in _TOOL_WORK["ids"]:
+        fx += O.forces.f(i)[0]
+    _TOOL_WORK["J"] += _TOOL_WORK["speed"] * fx * O.dt
 
 
 def check_energy(kinetic_J: float, work_in_J: float, floor_J: float, step: int,
@@ -541,6 +563,15 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         say(f"resumed from {found} at step {st['step']} of {n_steps} "
             f"({loaded['meta']['wall_s']:.0f} s of wall time before)")
     rec = st["rec"]
+    # the work summed every step, where the scene has its runner (a checkpoint written before
+    # it was added has not: the sampled work alone then)
+    per_step = any(getattr(e, "label", "") == "tool_work" for e in O.engines)
+    st.setdefault("work_step_J", 0.0)
+    _TOOL_WORK.update(J=st["work_step_J"], ids=tuple(tool_ids), speed=cfg.speed_m_per_s)
+
+    def work_J() -> float:
+        return max(st["work_in_J"], st["work_step_J"] if per_step else 0.0)
+
     t_last_ck = time.perf_counter()
     while st["step"] < n_steps:
         k = min(every, n_steps - st["step"])
@@ -553,6 +584,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         if rec["force_x_N"]:   # the tool's work on the coating, ∫F_x dx (trapezoid)
             st["work_in_J"] += 0.5 * (rec["force_x_N"][-1] + f[0]) * (
                 cfg.speed_m_per_s * O.time - rec["travel_m"][-1])
+        st["work_step_J"] = _TOOL_WORK["J"]
         rec["t_s"].append(O.time)
         rec["travel_m"].append(cfg.speed_m_per_s * O.time)
         rec["force_x_N"].append(f[0])
@@ -566,7 +598,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             bm.check_stable(ids, box_min, box_max, 0.0)
             kinetic, v_max = particle_motion(ids)
             st["kinetic_max_J"] = max(st["kinetic_max_J"], kinetic)
-            check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter, v_max)
+            check_energy(kinetic, work_J(), energy_floor_J, O.iter, v_max)
             estimate = bm.stable_time_step(ids)
             st["dt_ratio_max"] = max(st["dt_ratio_max"], O.dt / estimate)
             if check_dt_limit:
@@ -587,7 +619,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             t_last_ck = time.perf_counter()
     bm.check_stable(ids, box_min, box_max, 0.0)
     kinetic, v_max = particle_motion(ids)
-    check_energy(kinetic, st["work_in_J"], energy_floor_J, O.iter, v_max)
+    check_energy(kinetic, work_J(), energy_floor_J, O.iter, v_max)
     # chips: clusters of still-bonded particles not connected to the fixed base
     index = {b: k for k, b in enumerate(ids)}
     intact = bm.bond_pairs()
@@ -608,6 +640,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         "cross_column_pairs": scene["cross_column_pairs"], "dt_s": O.dt, "steps": O.iter,
         "dt_limit_s": scene["dt_limit_s"], "dt_ratio_max": st["dt_ratio_max"],
         "work_in_J": st["work_in_J"], "kinetic_end_J": kinetic,
+        "work_step_J": st["work_step_J"] if per_step else float("nan"),
         "kinetic_max_J": max(st["kinetic_max_J"], kinetic),
         "first_contact_travel_m": gap,
         "engine_wall_s": st["wall_before_s"] + time.perf_counter() - t_wall,
