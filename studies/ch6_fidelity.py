@@ -130,6 +130,10 @@ class FidelityConfig(Config):
     # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)
     packings: tuple[int, ...] = param((0, 1, 3), doc="packing seeds of every fidelity (>= 3 "
                                       "for a standard deviation worth the name)")
+    reduced_packings: tuple[int, ...] = param((), doc="further packing seeds run for the "
+                                              "reductions only, not the reference (a reference "
+                                              "run costs ~10 slab runs): a tighter mean of the "
+                                              "reductions against the same reference")
     tolerance: float = param(0.10, doc="accepted change of a mean against the reference's, "
                              "where the reference's scatter is smaller", ge=0.0, lt=1.0)
     judge_against: str = param("reference", doc="the fidelity the others are judged against "
@@ -146,6 +150,10 @@ class FidelityConfig(Config):
         if len(set(self.packings)) != len(self.packings) or not self.packings:
             raise ConfigError(f"FidelityConfig.packings = {self.packings}: distinct seeds, at "
                               "least one")
+        both = set(self.packings) & set(self.reduced_packings)
+        if both or len(set(self.reduced_packings)) != len(self.reduced_packings):
+            raise ConfigError(f"FidelityConfig.reduced_packings = {self.reduced_packings}: "
+                              f"distinct seeds not in packings (repeated: {sorted(both)})")
 
 
 def variant(ref: CuttingConfig, name: str) -> CuttingConfig:
@@ -178,7 +186,8 @@ def design(cfg: FidelityConfig) -> list[RunSpec]:
     runs = []
     for name in cfg.fidelities:
         v = variant(cfg.reference, name)
-        for seed in cfg.packings:
+        seeds = cfg.packings + (cfg.reduced_packings if name != cfg.judge_against else ())
+        for seed in seeds:
             runs.append(RunSpec(f"{name}-p{seed}", replace(v, packing_seed=seed), seed=seed,
                                 cost=run_cost(v, cfg.reference)))
     return runs
@@ -322,7 +331,9 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     for q in QUANTITIES:
         header += [f"{q}, mean ± sd", "change"]
     header += ["failure modes", "verdict"]
-    page.table(f"Each fidelity over packings {list(cfg.packings)} against '{ref_name}' "
+    extra = (f" (the reductions also on {list(cfg.reduced_packings)})"
+             if cfg.reduced_packings else "")
+    page.table(f"Each fidelity over packings {list(cfg.packings)}{extra} against '{ref_name}' "
                f"(accepted: |Δmean| within max(sd of the reference, {100 * cfg.tolerance:g} % of "
                "its mean) for every quantity)", header, table, csv_name="fidelity.csv")
     ensemble_chart(page, rows, walls, "speed_accuracy",

@@ -182,6 +182,13 @@ def test_fidelity_variants_are_the_stated_reductions():
     one_row = _per_width({"broken_tensile": 30, "broken_shear": 50}, variant(ref, "slab-walls"))
     assert one_row["broken_shear_columns_x_faces_per_m"] == pytest.approx(50 / 50e-6)
     assert math.isnan(one_row["y_face_broken_fraction"])
+    extra = STUDY.design(FidelityConfig(reduced_packings=(4, 5)))
+    assert sorted(s.name for s in extra if s.name.startswith("slab-walls")) == [
+        f"slab-walls-p{k}" for k in (0, 1, 3, 4, 5)]
+    assert sorted(s.name for s in extra if s.name.startswith("reference")) == [
+        "reference-p0", "reference-p1", "reference-p3"]
+    with pytest.raises(ConfigError, match="distinct seeds not in packings"):
+        FidelityConfig(reduced_packings=(3, 4))
     with pytest.raises(ConfigError, match="unknown \\['faster'\\]"):
         FidelityConfig(fidelities=("reference", "faster"))
     with pytest.raises(ConfigError, match="must include judge_against = .reference."):
