@@ -94,8 +94,9 @@ loading).  Tensile breaks grow with speed too (+66 %, +144 %; 1.9 and 4.1 sd), t
 0.46 -> 0.59 -> 0.67.  All depths, 7-107 x the Griffith d_c = 0.70 µm, are brittle by the
 rule, which supports the fracture map's brittle bound (2 d_c) and cannot test its ductile or
 mixed bounds: no depth of the SPEC matrix lies below 2 d_c.  The slab's limits (ch6-fidelity):
-breaks in the columns and on the x faces are the full model's (shear +3 %, tensile -21 %), the
-full model's y faces add 37 bonds per µm of width, 99.6 % of them broken.
+in the columns and on the x faces its shear breaks are the full model's (+0 %), its tensile
+breaks 25 % fewer and its cutting energy 25 % lower; the full model's y faces add 37 bonds per
+µm of width, 99.6 % of them broken.
 
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
@@ -119,12 +120,12 @@ class CuttingStudyConfig(Config):
     # The production candidate: one row of 8 columns between frictionless walls (mirror
     # planes: the inside of a wide cut), the calibrated material, no density scaling, the
     # measured step (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 2026-12-24,
-    # 3 packings each) it gives the first peak (-6 %), peak F_z, cutting energy (-16 %),
-    # removed mass, chunk share, failure mode and the shear breaks in the columns and on the
-    # x faces (+3 %), but 21 % fewer tensile breaks there (band 17 %), no y faces (the full
-    # model breaks 99.6 % of its, 37 bonds per µm of width) and far smaller steady-window
-    # means (debris leaves the path sooner): refused by the rule, and still the best
-    # measured reduction (a walled row of two is no better at 1.9 x the cost).
+    # 3 reference and 6 slab packings) it gives the first peak (-9 %), peak F_z, removed mass,
+    # chunk share, failure mode and the shear breaks in the columns and on the x faces (+0 %),
+    # but 25 % fewer tensile breaks there (band 17 %), 25 % less cutting energy, no y faces
+    # (the full model breaks 99.6 % of its, 37 bonds per µm of width) and far smaller
+    # steady-window means (debris leaves the path sooner): refused by the rule, and
+    # still the best measured reduction (a walled row of two is no better at 1.9 x the cost).
     scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
@@ -259,9 +260,10 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
         page.note("Reduced model: one row of columns between frictionless walls (mirror planes), "
                   "the production candidate; its equality with the full 8 x 6 model is judged by "
                   "the packing ensembles of ch6-fidelity (see its page), not assumed.  Measured "
-                  "there (3 packings each, 100 µm past contact): it gives the full model's first "
-                  "peak, peak F_z, cutting energy, removed mass, chunk share, failure mode and "
-                  "shear breaks in the columns, but 21 % fewer tensile breaks in the columns, no "
+                  "there (3 reference, 6 slab packings, 100 µm past contact): it gives the full "
+                  "model's first peak, peak F_z, removed mass, chunk share, failure mode and "
+                  "shear breaks in the columns, but 25 % fewer tensile breaks in the columns, "
+                  "25 % less cutting energy, no "
                   "y faces between rows (the full model breaks 99.6 % of its y-face bonds, 37 per "
                   "µm of width, at the first push) and far smaller steady-window means, which "
                   "average the debris left in the tool's path after the layer has gone: read the "

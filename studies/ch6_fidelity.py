@@ -52,27 +52,28 @@ shed the first column's top as one chunk of about 370 particles at a first peak 
 
 With lateral bonds (``interface="weak"``, 0.1), the production scene, over 100 µm past contact:
 the reference ensemble, measured 2026-12-24 (2-core AMD EPYC, Zen 5; packings 0, 1, 3 of the
-full 8 x 6 model, 18,480-18,514 particles, 77,062-78,733 steps; packings 0, 1, 3 of the walled
-slab and of the walled row of two), per unit width, mean ± sd, the change against the
-reference's mean:
+full 8 x 6 model, 18,480-18,514 particles, 77,062-78,733 steps; packings 0, 1, 3, 4, 5, 6 of the
+walled slab (``make ch6-fidelity``, then ``--set 'fidelities=["reference","slab-walls"]' --set
+'reduced_packings=[4,5,6]'``) and 0, 1, 3 of the walled row of two), per unit
+width, mean ± sd, the change against the reference's mean:
 
 ==========================  ==================  ==================  ==================
-per unit width              reference (3)       slab-walls (3)      row2-walls (3)
+per unit width              reference (3)       slab-walls (6)      row2-walls (3)
 ==========================  ==================  ==================  ==================
-peak F_x (N/m)              13,330 ± 430        -6 %, ok            -0 %, ok
-peak abs F_z (N/m)          2,888 ± 150         +0 %, ok            +4 %, ok
-removed mass (kg/m)         1.748e-4 ± 0.06e-4  +2 %, ok            -3 %, ok
-chunk mass share            0.977 ± 0.010       +0 %, ok            +1 %, ok
-cutting energy (J/m)        0.069 ± 0.014       -16 %, ok           -37 %, out
-mean F_x (N/m)              49 ± 28             -84 %, out          -97 %, out
-mean F_z (N/m)              38 ± 30             -94 %, out          -99 %, out
-tensile breaks (1/m)        7.80e7 ± 1.2e7      -30 %, out          -30 %, out
-shear breaks (1/m)          8.43e7 ± 0.34e7     -32 %, out          -18 %, out
- in columns, x faces: t     6.97e7 ± 1.2e7      -21 %, out          -29 % (1 run)
- in columns, x faces: s     5.59e7 ± 0.35e7     +3 %, ok            -1 % (1 run)
+peak F_x (N/m)              13,330 ± 430        -9 %, ok            -0 %, ok
+peak abs F_z (N/m)          2,888 ± 150         -3 %, ok            +4 %, ok
+removed mass (kg/m)         1.748e-4 ± 0.06e-4  +0 %, ok            -3 %, ok
+chunk mass share            0.977 ± 0.010       +1 %, ok            +1 %, ok
+cutting energy (J/m)        0.069 ± 0.014       -25 %, out          -37 %, out
+mean F_x (N/m)              49 ± 28             -89 %, out          -97 %, out
+mean F_z (N/m)              38 ± 30             -97 %, out          -99 %, out
+tensile breaks (1/m)        7.80e7 ± 1.2e7      -33 %, out          -30 %, out
+shear breaks (1/m)          8.43e7 ± 0.34e7     -34 %, out          -18 %, out
+ in columns, x faces: t     6.97e7 ± 1.2e7      -25 %, out          -29 % (1 run)
+ in columns, x faces: s     5.59e7 ± 0.35e7     +0 %, ok            -1 % (1 run)
 y-face bonds broken         0.9957 ± 0.0005     none (one row)      0.991 (1 run)
-failure mode                3 brittle           3 brittle           3 brittle
-engine wall of a run        6,266 s             597 s               1,139 s
+failure mode                3 brittle           6 brittle           3 brittle
+engine wall of a run        6,266 s             451 s               1,139 s
 ==========================  ==================  ==================  ==================
 
 The breaks are split by site (:func:`yade_scripts.cutting.broken_by_site`; the three reference
@@ -82,20 +83,25 @@ and 1 finished before the split was recorded and left no checkpoint).  That spli
 most of the deficit in the totals: the y faces between rows break entirely in the full model
 (99.6 % of its 37 y-face bonds per µm of width: 2.8e7 shear and 0.8e7 tensile breaks per m, a
 third of all its shear breaks) and in the walled row of two (99.1 %), and the one-row slab has
-no y faces at all.  In the columns and on the x faces, the slab's shear breaks agree (+3 %) and
-its tensile breaks are 21 % fewer, outside the band (17 %) though only 1.4 standard errors of
-the slab's mean (its packing 1 shed the layer almost whole, 12 chips).  So the walled slab is
-refused as the production fidelity by the issue's rule, on the tensile breaks in the columns,
-the y faces it does not have and the steady-window means, and accepted on everything that
-describes the cut itself: the first peak (the only force peak of the stroke), peak F_z, the
-cutting energy, the removed mass (all of the layer, in every model) and the share of it in
-chunks, the shear breaks and the failure mode.  The steady-window means (travel beyond a
+no y faces at all.  In the columns and on the x faces, the slab's shear breaks agree (+0 %) and
+its tensile breaks are 25 % fewer, outside the band (17 %) and 2.1 combined standard errors
+from the reference's mean (with 3 slab packings they were -21 %, 1.4 standard errors: the three
+further packings made the deficit firmer, not smaller); its cutting energy is 25 % lower (-16 %
+on 3 packings).  So the walled slab is refused as the production fidelity by the issue's rule,
+on the tensile breaks in the columns, the cutting energy, the y faces it does not have and the
+steady-window means, and accepted on the first peak (the only force peak of the stroke), peak
+F_z, the removed mass (all of the layer, in every model) and the share of it in chunks, the
+shear breaks in columns and x faces and the failure mode.  What the mirror planes leave out, by
+this reading: neighbouring rows of the full model move apart differently as the layer breaks
+up, and the bonds between them, which all break, load the columns across y; the walls give no
+traction (not tested further).  The steady-window means (travel beyond a
 quarter of the stroke) average the debris left in the tool's path after the layer has gone,
 0.4 % of the peak in the reference, whose debris stays longer (F_x above 1 % of its peak until
 51 µm, the slab's until 26-34 µm).  The row of two is no better than the slab at 1.9 x its
 cost (its energy -37 %, its column tensile breaks -29 % on one run), so a wider walled row is
 not the way on; the slab stays the production candidate of ``make ch6``, with the y-face
-breaks of the full model quoted beside its totals.  Both models fail the same way: the first
+breaks of the full model quoted beside its totals.  The slab runs on packings 4-6 took 5 min
+each on an idle core; the walls in the table include runs shared with other jobs.  Both models fail the same way: the first
 push takes the whole layer off its base (99 % of the breaks by 25 µm of travel in the
 reference, 14-33 µm in the slab).  Speed: the reference ran at 16-18 steps/s (3.0-3.3e5
 particle-steps/s) on one core beside one other job, the slab at about 143 steps/s (4.4e5),
