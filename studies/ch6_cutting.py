@@ -223,7 +223,8 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
         "bonds_per_particle": out["bonds_per_particle"], "dt_s": out["dt_s"],
         "steps": out["steps"], "engine_wall_s": out["engine_wall_s"],
         "dt_ratio_max": out["dt_ratio_max"], "work_in_J": out["work_in_J"],
-        "work_step_J": out["work_step_J"],
+        # the work summed every step: YADE only (LAMMPS's cut gives the sampled one)
+        "work_step_J": out.get("work_step_J", float("nan")),
         "kinetic_max_J": out["kinetic_max_J"], "resumed_from_step": out["resumed_from_step"],
         "mean_force_x_N": float(fx[steady].mean()) if steady.any() else float("nan"),
         "peak_force_x_N": float(fx.max()),
