@@ -47,6 +47,14 @@ def machine_state() -> dict[str, Any]:
             "load_average": list(os.getloadavg())}
 
 
+def machine_state_before() -> dict[str, Any]:
+    """:func:`machine_state` for the top of a results file, its load average named
+    ``load_average_before`` (``write_result`` adds the state after as ``machine_after``)."""
+    state = machine_state()
+    state["load_average_before"] = state.pop("load_average")
+    return state
+
+
 def write_result(name: str, data: dict[str, Any], results_dir: Path = RESULTS) -> Path:
     """Write ``data`` (plus provenance) to a new file; returns its path."""
     from tbcrun.provenance import versions

@@ -34,7 +34,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from _results import cpu_model, preload_core, write_result  # noqa: E402
+from _results import machine_state_before, preload_core, write_result  # noqa: E402
 
 
 def build(sx, M, n_side: int, h_over_dx: float, seed: int = 0, skin: float | None = None, cluster: bool = True,
@@ -124,8 +124,7 @@ def main():
                    % (a.h_over_dx, a.n),
            "label": a.label,
            "utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
-           "host": platform.node(), "cpu_count": os.cpu_count(), "cpu_model": cpu_model(),
-           "load_average_before": os.getloadavg(),
+           **machine_state_before(),
            "git_commit": _git("rev-parse", "HEAD"), "git_dirty": bool(_git("status", "--porcelain", "sph_ext")),
            "core_module": os.path.abspath(_core.__file__),
            "runtime": {"python": platform.python_version(), "numpy": np.__version__,

@@ -83,7 +83,6 @@ import argparse
 import datetime as _dt
 import json
 import os
-import platform
 import resource
 import statistics
 import subprocess
@@ -96,7 +95,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 sys.path.insert(0, HERE)
-from _results import RESULTS, cpu_model, write_result  # noqa: E402
+from _results import RESULTS, machine_state_before, write_result  # noqa: E402
 
 RUN_ROOT = Path(REPO) / "results" / "sph_vs_lammps_smd"
 LAUNCHERS = ("mpiexec", "mpiexec.hydra", "hydra_pmi_proxy", "mpirun")
@@ -388,8 +387,7 @@ def main():
                     f"frictionless wall; {n} across (dx {d['dx_m'] * 1e3:.4g} mm), h/dx {cfg.h_over_dx}, fixed dt "
                     f"{d['dt_s']:.4e} s, {d['steps']} steps to {d['t_end_s'] * 1e6:.2f} us"),
            "label": a.label, "utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
-           "host": platform.node(), "cpu_count": os.cpu_count(), "cpu_model": cpu_model(),
-           "load_average_before": os.getloadavg(), "niceness": os.nice(0),
+           **machine_state_before(), "niceness": os.nice(0),
            "lammps": describe(), "run_dir": str(run_dir),
            "env": {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "OMP_WAIT_POLICY", "SPH_CLUSTER_PASS")},
            "lammps_note": "MACHDYN pair styles have no OpenMP variants: LAMMPS cores are MPI ranks",
