@@ -15,6 +15,8 @@ import platform
 from pathlib import Path
 from typing import Any
 
+from tbcrun.provenance import cpu_model  # noqa: F401  (benchmarks import it from here)
+
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
@@ -28,18 +30,6 @@ def preload_core(path: str) -> None:
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     sys.modules["sph_ext._core"] = mod
-
-
-def cpu_model() -> str | None:
-    """The processor's model name from /proc/cpuinfo (None where unreadable)."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return None
 
 
 def machine_state() -> dict[str, Any]:

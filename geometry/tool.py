@@ -381,3 +381,30 @@ def tool_mesh(spec: ToolSpec) -> TriangleMesh:
     side_a = np.column_stack([i, k + j, j])
     side_b = np.column_stack([i, k + i, k + j])
     return TriangleMesh(pts, np.vstack([cap0, cap1, side_a, side_b]))
+
+
+def tool_band_mesh(spec: ToolSpec, n_strips: int) -> TriangleMesh:
+    """The tool's side surface without end caps, cut across y into ``n_strips`` equal strips.
+
+    For a scene periodic across y whose period is the tool's width ``W``: the band tiles the
+    period, so the tool has no ends, and each triangle spans ``W / n_strips`` in y.  (A
+    periodic collider, such as YADE's, refuses a body longer than half the period, which a
+    triangle spanning the whole width would be.)  The outline's K edges give 2 K triangles
+    per strip, outward-oriented as in :func:`tool_mesh`; the band is open at its two y ends,
+    which the periodicity closes.
+    """
+    if int(n_strips) != n_strips or n_strips < 1:
+        raise ValueError(f"n_strips must be a positive integer, got {n_strips!r}")
+    n = int(n_strips)
+    o = section_outline(spec)
+    k = o.shape[0]
+    ys = spec.y_center_m - 0.5 * spec.width_m + spec.width_m * np.arange(n + 1) / n
+    pts = np.vstack([np.column_stack([o[:, 0], np.full(k, y), o[:, 1]]) for y in ys])
+    i = np.arange(k)
+    j = (i + 1) % k
+    tris = []
+    for s in range(n):
+        a, b = s * k, (s + 1) * k
+        tris.append(np.column_stack([a + i, b + j, a + j]))
+        tris.append(np.column_stack([a + i, b + i, b + j]))
+    return TriangleMesh(pts, np.vstack(tris))

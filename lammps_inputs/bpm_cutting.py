@@ -101,6 +101,10 @@ def tool_spheres(spec, radius_m: float) -> np.ndarray:
 def write_cutting(cfg, folder: str | Path) -> dict:
     """Write the cut of ``cfg`` (:class:`yade_scripts.cutting.CuttingConfig`) into ``folder``;
     returns the scene's facts (particles, bonds, tool spheres, dt, steps, sampling)."""
+    if cfg.periodic_y:
+        raise ConfigError("CuttingConfig.periodic_y: the LAMMPS deck has no periodic row yet (its "
+                          "bonds across the period and a tool band tiling it are not written); "
+                          "run the periodic row on YADE, or the walled row here (side_walls)")
     m = cfg.material()
     if m.law != "cohfrict":
         raise ConfigError(f"CuttingConfig.params: the LAMMPS cut needs the calibrated CohFrict "

@@ -19,13 +19,17 @@ Quantity = Callable[[dict], float]
 
 
 def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[str, Quantity],
-                      reference: str, tolerance: float = 0.10) -> list[dict]:
+                      reference: str, tolerance: float = 0.10,
+                      reference_stats: Mapping[str, Sequence[float]] | None = None) -> list[dict]:
     """Per variant (in the order of ``groups``): per quantity the mean, sd and n over its runs'
     metrics, the change of the mean against the reference's mean (a fraction), the allowed
     band max(sd_ref, tolerance |mean_ref|) and whether the mean lies in it.
 
     ``groups`` maps a variant name to the metrics of its runs (one dict per packing);
     a quantity that a run lacks or that is not finite is left out of that run's count.
+    ``reference_stats`` (quantity -> (mean, sd, n)), where given, is the reference's ensemble
+    instead of its runs in ``groups`` (an archived ensemble, :func:`archived_ensemble`); the
+    reference's row then shows it, and ``groups[reference]`` may be empty.
     """
     if reference not in groups:
         raise KeyError(f"compare_ensembles: reference {reference!r} not among {list(groups)}")
@@ -41,12 +45,19 @@ def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[
                 continue
         return mean_sd(vals)
 
-    ref = {name: stats(groups[reference], q) for name, q in quantities.items()}
+    if reference_stats is not None:
+        ref = {name: tuple(reference_stats.get(name, (math.nan, math.nan, 0)))
+               for name in quantities}
+    else:
+        ref = {name: stats(groups[reference], q) for name, q in quantities.items()}
     rows = []
     for variant, runs in groups.items():
-        row = {"variant": variant, "runs": len(runs), "quantities": {}}
+        archived = reference_stats is not None and variant == reference
+        runs_n = max((v[2] for v in ref.values()), default=0) if archived else len(runs)
+        row = {"variant": variant, "runs": runs_n, "quantities": {}, "archived": archived}
         for name, q in quantities.items():
-            m, sd, n = stats(runs, q)
+            m, sd, n = ref[name] if archived else stats(runs, q)
+            n = int(n)
             rm, rsd, rn = ref[name]
             band = max(rsd, tolerance * abs(rm)) if rn else math.nan
             change = (m - rm) / abs(rm) if rn and rm != 0 and n else math.nan
@@ -119,3 +130,34 @@ def chip_histogram(ax, groups: Mapping[str, Sequence[dict]]) -> None:
     ax.set_xlabel("chip size (particles)")
     ax.set_ylabel("chips per run")
     ax.legend(fontsize=7)
+
+
+def archived_ensemble(path, fidelity: str, run_ids: Sequence[str]) -> dict | None:
+    """The archived ensemble of ``fidelity`` whose runs are exactly ``run_ids`` (the run folders'
+    names, ``<run>-<hash of configuration, seed and inputs>``, so a changed configuration or
+    calibrated material matches none), from the JSON file ``path``; None where there is none.
+
+    An ensemble that costs hours (the full cutting model) is measured once and kept in the
+    repository, since run folders are not: ``{"ensembles": [{"fidelity", "run_ids",
+    "quantities": {name: [mean, sd, n]}, "engine_wall_s", "failure_modes", "measured", "cpu",
+    "source"}]}``."""
+    import json
+    from pathlib import Path
+
+    p = Path(path)
+    if not p.exists():
+        return None
+    for e in json.loads(p.read_text())["ensembles"]:
+        if e["fidelity"] == fidelity and sorted(e["run_ids"]) == sorted(run_ids):
+            return e
+    return None
+
+
+def ensemble_record(fidelity: str, run_ids: Sequence[str], runs: Sequence[dict],
+                    quantities: Mapping[str, Quantity], **about) -> dict:
+    """An ensemble of finished runs as :func:`archived_ensemble` reads it: per quantity the
+    mean, sample sd and n at full precision; ``about`` adds the provenance (date, CPU, ...)."""
+    rows = compare_ensembles({fidelity: runs}, quantities, fidelity)
+    return dict({"fidelity": fidelity, "run_ids": sorted(run_ids),
+                 "quantities": {k: [v["mean"], v["sd"], v["n"]]
+                                for k, v in rows[0]["quantities"].items()}}, **about)

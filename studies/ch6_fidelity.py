@@ -7,8 +7,13 @@ past first contact) at several fidelities, each a legitimate reduction of the fu
 * ``reference``   the full model (SPEC §2 scene);
 * ``slab``        one row of columns across y (ny = 1) with free side faces;
 * ``slab-walls``  the same row between two frictionless walls: each wall is a mirror
-  plane, so the row stands for the inside of a wide cut (``CuttingConfig.side_walls``;
-  YADE's periodic cell cannot hold the tool, which spans the row);
+  plane, so the row stands for the inside of a wide cut (``CuttingConfig.side_walls``),
+  but no bond crosses a wall;
+* ``slab-periodic``  the same row periodic across y (``CuttingConfig.periodic_y``): its
+  +y face is bonded to its own -y face's image by interface bonds, as the rows of the
+  full model are bonded to each other, and the tool is a band of strips a quarter column
+  wide (YADE's periodic collider refuses a body longer than half the period);
+* ``rowN-periodic``  N columns across y, periodic;
 * ``slab-walls-massN``  the walled row with density scaling by N (time step x sqrt N;
   inertia of the chips x N);
 * ``rowN-walls``  N columns across y between the same walls (N = 2, 3): the row has the
@@ -113,6 +118,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -121,7 +127,7 @@ from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
 FIDELITIES = ("reference", "slab", "slab-walls", "slab-walls-mass10", "slab-walls-mass100",
-              "row2-walls", "row3-walls", "short", "coarse")
+              "row2-walls", "row3-walls", "slab-periodic", "row2-periodic", "short", "coarse")
 
 
 @dataclass(frozen=True)
@@ -130,7 +136,8 @@ class FidelityConfig(Config):
     # (see studies/ch6_cutting.py)
     reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0,
                                                    interface="weak", interface_factor=0.1))
-    fidelities: tuple[str, ...] = param(("reference", "slab-walls", "row2-walls"),
+    fidelities: tuple[str, ...] = param(("reference", "slab-walls", "slab-periodic",
+                                         "row2-walls"),
                                         doc="fidelities to run; 'reference' must be one")
     # seed 2 is left out: its column (7, 0) does not pack at the solid fraction 0.55 (largest
     # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)
@@ -142,6 +149,9 @@ class FidelityConfig(Config):
                                               "reductions against the same reference")
     tolerance: float = param(0.10, doc="accepted change of a mean against the reference's, "
                              "where the reference's scatter is smaller", ge=0.0, lt=1.0)
+    rerun_archived: bool = param(False, doc="run the judged-against fidelity even where its "
+                                 "ensemble is archived (ARCHIVE: the same run ids); its runs then "
+                                 "show as '<name>-rerun' beside the archived ensemble")
     judge_against: str = param("reference", doc="the fidelity the others are judged against "
                                "('reference', the full model, for the production decision; "
                                "another to compare reductions among themselves)")
@@ -174,6 +184,10 @@ def variant(ref: CuttingConfig, name: str) -> CuttingConfig:
             else slab
     if name.startswith("row") and name.endswith("-walls"):
         return replace(ref, ny=int(name[3:-len("-walls")]), side_walls=True)
+    if name == "slab-periodic":
+        return replace(ref, ny=1, periodic_y=True)
+    if name.startswith("row") and name.endswith("-periodic"):
+        return replace(ref, ny=int(name[3:-len("-periodic")]), periodic_y=True)
     if name == "short":
         return replace(ref, nx=max(1, ref.nx // 2))
     if name == "coarse":
@@ -188,15 +202,29 @@ def run_cost(cfg: CuttingConfig, ref: CuttingConfig) -> float:
     return cfg.nx * cfg.ny / (ref.nx * ref.ny) * size * math.sqrt(ref.mass_scale / cfg.mass_scale)
 
 
+# Ensembles measured once and kept, since run folders are not (a reference run costs 1.5-2 h
+# on one core): studies._ensembles.archived_ensemble reads them by their run ids.
+ARCHIVE = Path(__file__).with_name("archive") / "ch6-fidelity-reference.json"
+
+
+def _specs(cfg: FidelityConfig, name: str) -> list[RunSpec]:
+    v = variant(cfg.reference, name)
+    seeds = cfg.packings + (cfg.reduced_packings if name != cfg.judge_against else ())
+    return [RunSpec(f"{name}-p{seed}", replace(v, packing_seed=seed), seed=seed,
+                    cost=run_cost(v, cfg.reference)) for seed in seeds]
+
+
+def judged_archive(cfg: FidelityConfig) -> dict | None:
+    """The archived ensemble of the judged-against fidelity on exactly this design's runs."""
+    from studies._ensembles import archived_ensemble
+
+    ids = [s.run_id for s in _specs(cfg, cfg.judge_against)]
+    return archived_ensemble(ARCHIVE, cfg.judge_against, ids)
+
+
 def design(cfg: FidelityConfig) -> list[RunSpec]:
-    runs = []
-    for name in cfg.fidelities:
-        v = variant(cfg.reference, name)
-        seeds = cfg.packings + (cfg.reduced_packings if name != cfg.judge_against else ())
-        for seed in seeds:
-            runs.append(RunSpec(f"{name}-p{seed}", replace(v, packing_seed=seed), seed=seed,
-                                cost=run_cost(v, cfg.reference)))
-    return runs
+    skip = cfg.judge_against if judged_archive(cfg) and not cfg.rerun_archived else None
+    return [s for name in cfg.fidelities if name != skip for s in _specs(cfg, name)]
 
 
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
@@ -274,6 +302,16 @@ def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
     return rec
 
 
+def modes_of(outcomes) -> list[str]:
+    return [o.metrics["failure_mode"] for o in outcomes]
+
+
+def _utc_date() -> str:
+    import datetime
+
+    return datetime.datetime.now(datetime.timezone.utc).date().isoformat()
+
+
 QUANTITIES = {
     "mean F_x (N/m)": lambda m: m["mean_force_x_N_per_m"],
     "peak F_x (N/m)": lambda m: m["peak_force_x_N_per_m"],
@@ -303,27 +341,40 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     for o in outcomes:
         groups.setdefault(o.spec.name.rsplit("-p", 1)[0], []).append(o)
     ref_name = cfg.judge_against
-    if ref_name not in groups:
+    arch = judged_archive(cfg)
+    if arch is not None:
+        # the archived ensemble is the reference; runs of it made here are a check that it repeats
+        rerun = groups.pop(ref_name, [])
+        groups = {ref_name: [], **({f"{ref_name}-rerun": rerun} if rerun else {}), **groups}
+        page.note(f"'{ref_name}' is the ensemble archived in {ARCHIVE.name} (runs "
+                  f"{', '.join(arch['run_ids'])}; measured {arch['measured']} on {arch['cpu']}; "
+                  f"{arch['source']}), since its runs cost {arch['engine_wall_s']:.0f} s each."
+                  + (f" '{ref_name}-rerun' are its runs made here, judged against it."
+                     if rerun else ""))
+    elif ref_name not in groups:
         page.fail(f"no finished '{ref_name}' run: nothing to judge the reductions against")
         return
     if ref_name != "reference":
         page.note(f"Judged against '{ref_name}', not the full model: this compares reductions "
                   "among themselves; the production decision needs the full model as reference.")
-    names = [ref_name] + [f for f in cfg.fidelities if f in groups and f != ref_name]
+    names = [ref_name] + [f for f in groups if f != ref_name
+                          and (f in cfg.fidelities or f == f"{ref_name}-rerun")]
     # per width from the raw metrics and each run's configuration, so that runs stored before a
     # quantity was added still give it
     per_width = {n: [_per_width(_with_site_split(o), o.spec.config) for o in groups[n]]
                  for n in names}
-    rows = compare_ensembles(per_width, QUANTITIES,
-                             ref_name, cfg.tolerance)
-    walls = {n: float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]])) for n in names}
+    rows = compare_ensembles(per_width, QUANTITIES, ref_name, cfg.tolerance,
+                             reference_stats=arch["quantities"] if arch else None)
+    walls = {n: (arch["engine_wall_s"] if arch and n == ref_name else
+                 float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]]))) for n in names}
     if len(cfg.packings) < 3:
         page.note(f"{len(cfg.packings)} packing(s) per fidelity: the standard deviations are "
                   "not yet worth the name (the issue asks for at least 3).")
     table = []
     for r in rows:
         n = r["variant"]
-        modes = [o.metrics["failure_mode"] for o in groups[n]]
+        modes = ([m for m, c in arch["failure_modes"].items() for _ in range(c)]
+                 if arch and n == ref_name else [o.metrics["failure_mode"] for o in groups[n]])
         cells = [n, r["runs"], walls[n]]
         for q in QUANTITIES:
             v = r["quantities"][q]
@@ -351,6 +402,17 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
                 "packings (per run).")
     plt.close(fig)
+    if arch is None and groups[ref_name]:
+        # the judged-against ensemble as ARCHIVE keeps it: copy it there to judge later runs by it
+        from studies._ensembles import ensemble_record
+        from tbcrun.provenance import cpu_model
+
+        page.metrics["reference_ensemble"] = ensemble_record(
+            ref_name, [o.spec.run_id for o in groups[ref_name]], per_width[ref_name], QUANTITIES,
+            engine_wall_s=walls[ref_name], measured=_utc_date(), cpu=cpu_model(),
+            failure_modes={m: modes_of(groups[ref_name]).count(m)
+                           for m in sorted(set(modes_of(groups[ref_name])))},
+            source="the report of ch6-fidelity (full precision)")
     page.metrics["fidelity"] = {r["variant"]: dict(r, wall_s=walls[r["variant"]]) for r in rows}
     page.metrics["judged_against"] = ref_name
     page.metrics["accepted"] = [r["variant"] for r in rows

@@ -22,6 +22,18 @@ def _dpkg_version(package: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else None
 
 
+def cpu_model() -> str | None:
+    """The processor's model name from /proc/cpuinfo (None where unreadable)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return None
+
+
 def git_state(root: Path = REPO_ROOT) -> dict[str, object]:
     """Commit hash and whether the work tree had uncommitted changes."""
     def git(*args: str) -> str | None:

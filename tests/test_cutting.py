@@ -105,6 +105,72 @@ def test_boundary_walls_touch_the_layer_without_overlap(tmp_path):
     assert not loaded
 
 
+def test_periodic_row_refuses_walls_and_wraps_its_y_faces():
+    from yade_scripts.cutting import broken_by_site
+
+    with pytest.raises(ConfigError, match="periodic_y and side_walls exclude each other"):
+        CuttingConfig(periodic_y=True, side_walls=True)
+    assert quick_config(periodic_y=True).tool_spec().width_m == pytest.approx(50e-6)
+    # one row: a bond to a particle's image crosses the row's y face, whatever the columns
+    column_of = {0: 0, 1: 0, 2: 1}
+    s = broken_by_site([(0, 1), (1, 2), (0, 2)], {(0, 1): "tensile"}, column_of, nx=2,
+                       wrapped=[(1, 0)])
+    assert s["y_face"] == {"bonds": 1, "tensile": 1, "shear": 0}
+    assert s["column"]["bonds"] == 0 and s["x_face"]["bonds"] == 2
+
+
+@pytest.mark.yade
+def test_periodic_row_bonds_exactly_the_pairs_across_its_period(tmp_path):
+    """periodic_y: YADE's periodic collider bonds every pair with d < f (R1 + R2), counting the
+    images one period W away in y, and no other; a bond to an image is an interface bond on a y
+    face.  The reference is the brute-force count over the layer's positions."""
+    from yade_scripts import bonded_material as bm
+    from yade_scripts.cutting import build
+
+    cfg = quick_config(periodic_y=True, params="tbc", interface="weak", vtk_every_m=0.0)
+    scene = build(cfg, tmp_path)
+    lay, ids = scene["layer"], scene["ids"]
+    f = scene["material"].bonding_range
+    p, r = lay.positions_m, lay.radii_m
+    reach = f * (r[:, None] + r[None, :])
+    iu = np.triu_indices(len(p), 1)
+    direct = np.linalg.norm(p[:, None] - p[None, :], axis=2) < reach
+    w = cfg.ny * cfg.column_width_m
+    across = np.zeros_like(direct)
+    for sign in (-1.0, 1.0):
+        across |= np.linalg.norm(p[:, None] - p[None, :] + np.array([0, sign * w, 0]),
+                                 axis=2) < reach
+    expect_wrapped = {(ids[a], ids[b]) for a, b in zip(*iu) if across[a, b]}
+    assert len(expect_wrapped) > 20
+    assert scene["wrapped_pairs"] == expect_wrapped
+    bonds = bm.bond_pairs()
+    assert len(bonds) == int(direct[iu].sum()) + len(expect_wrapped)
+    assert scene["cross_column_pairs"] == scene["interface_changed"]
+    # the tool: strips of a quarter column tiling the period exactly
+    from yade import O
+
+    ys = np.array([[(O.bodies[i].state.pos + O.bodies[i].shape.vertices[k])[1] for k in range(3)]
+                   for i in scene["tool_ids"]])
+    assert ys.min() == pytest.approx(0.0, abs=1e-15) and ys.max() == pytest.approx(w)
+    assert np.ptp(ys, axis=1).max() == pytest.approx(w / 4)
+
+
+@pytest.mark.yade
+def test_periodic_row_cut_breaks_its_y_faces(tmp_path):
+    from yade_scripts.cutting import run
+
+    cfg = quick_config(periodic_y=True, params="tbc", interface="weak", mass_scale=100.0,
+                       travel_m=25e-6, vtk_every_m=0.0)
+    out = run(cfg, tmp_path)
+    site = out["broken_by_site"]
+    assert sum(v["bonds"] for v in site.values()) == out["bonds"]
+    for k in ("tensile", "shear"):
+        assert sum(v[k] for v in site.values()) == out[k][-1]
+    assert site["y_face"]["bonds"] > 20
+    assert site["y_face"]["tensile"] + site["y_face"]["shear"] > 0
+    assert out["bonds"] - out["bonds_intact_end"] == out["tensile"][-1] + out["shear"][-1]
+
+
 @pytest.mark.yade
 def test_calibrated_cohfrict_cut_conserves_bonds(tmp_path):
     from yade_scripts.cutting import run
@@ -164,9 +230,15 @@ def test_fidelity_variants_are_the_stated_reductions():
     # particle-steps: a sixth of the particles, sqrt(10) fewer steps
     assert run_cost(walls, ref) == pytest.approx(1 / 6 / 10 ** 0.5)
     assert run_cost(variant(ref, "coarse"), ref) == pytest.approx(1.5 ** -4)
-    specs = STUDY.design(FidelityConfig())
+    per = variant(ref, "slab-periodic")
+    assert (per.ny, per.periodic_y, per.side_walls) == (1, True, False)
+    assert (variant(ref, "row2-periodic").ny, variant(ref, "row2-periodic").periodic_y) == (2, True)
+    # the reference ensemble is archived (studies/archive): the default design skips its runs
+    # unless asked to rerun them
+    specs = STUDY.design(FidelityConfig(rerun_archived=True))
     assert [s.name for s in specs][:3] == ["reference-p0", "reference-p1", "reference-p3"]
-    assert len({s.run_id for s in specs}) == 9 and {s.config.packing_seed for s in specs} == {0, 1, 3}
+    assert len({s.run_id for s in specs}) == 12 and {s.config.packing_seed for s in specs} == {0, 1, 3}
+    assert [s.name for s in STUDY.design(FidelityConfig())] == [s.name for s in specs[3:]]
     assert {s.config.interface for s in specs} == {"weak"}     # lateral bonds: see ch6_cutting
     m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0, "broken_tensile": 30,
                     "chips": {"removed_mass_kg": 1e-9}}, ref)
@@ -182,7 +254,7 @@ def test_fidelity_variants_are_the_stated_reductions():
     one_row = _per_width({"broken_tensile": 30, "broken_shear": 50}, variant(ref, "slab-walls"))
     assert one_row["broken_shear_columns_x_faces_per_m"] == pytest.approx(50 / 50e-6)
     assert math.isnan(one_row["y_face_broken_fraction"])
-    extra = STUDY.design(FidelityConfig(reduced_packings=(4, 5)))
+    extra = STUDY.design(FidelityConfig(reduced_packings=(4, 5), rerun_archived=True))
     assert sorted(s.name for s in extra if s.name.startswith("slab-walls")) == [
         f"slab-walls-p{k}" for k in (0, 1, 3, 4, 5)]
     assert sorted(s.name for s in extra if s.name.startswith("reference")) == [
@@ -216,6 +288,32 @@ def test_ensemble_acceptance_rule():
     assert r1["quantities"]["F"]["band"] == pytest.approx(1.0005) and r1["accepted"]
     with pytest.raises(KeyError, match="reference 'ref'"):
         compare_ensembles(groups, {"F": lambda q: q["f"]}, "ref")
+    # an archived reference ensemble (mean, sd, n) judges as its runs would
+    stats = {"F": (10.0, 1.0, 3)}
+    arch = compare_ensembles(dict(groups, reference=[]), {"F": lambda q: q["f"]}, "reference",
+                             0.10, reference_stats=stats)
+    for a, b in zip(arch, compare_ensembles(groups, {"F": lambda q: q["f"]}, "reference", 0.10)):
+        assert a["accepted"] == b["accepted"] and a["runs"] == b["runs"]
+        for k in ("mean", "sd", "n", "change", "band"):
+            assert a["quantities"]["F"][k] == pytest.approx(b["quantities"]["F"][k])
+    assert arch[0]["archived"] and not arch[1]["archived"]
+
+
+def test_archived_ensemble_is_found_by_its_run_ids(tmp_path):
+    import json
+
+    from studies._ensembles import archived_ensemble, ensemble_record
+
+    runs = [{"f": 9.0}, {"f": 11.0}]
+    rec = ensemble_record("reference", ["reference-p1-bb", "reference-p0-aa"], runs,
+                          {"F": lambda q: q["f"]}, measured="2026-12-24", cpu="test")
+    assert rec["quantities"]["F"] == [10.0, pytest.approx(2 ** 0.5), 2]
+    path = tmp_path / "archive.json"
+    path.write_text(json.dumps({"ensembles": [rec]}))
+    assert archived_ensemble(path, "reference", ["reference-p0-aa", "reference-p1-bb"]) == rec
+    assert archived_ensemble(path, "reference", ["reference-p0-aa"]) is None   # another design
+    assert archived_ensemble(path, "reference", ["reference-p0-XX", "reference-p1-bb"]) is None
+    assert archived_ensemble(tmp_path / "none.json", "reference", []) is None
 
 
 @pytest.mark.yade

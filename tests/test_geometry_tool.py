@@ -15,6 +15,7 @@ from geometry.tool import (
     section_outline,
     signed_distance,
     signed_distance_2d,
+    tool_band_mesh,
     tool_mesh,
 )
 
@@ -249,3 +250,26 @@ def test_yade_ymport_loads_stl(tmp_path):
         path = write_mesh(m, tmp_path / "tool.stl")
         facets = ymport.stl(str(path))
         assert len(facets) == m.n_triangles
+
+
+@pytest.mark.parametrize("spec", SPECS)
+@pytest.mark.parametrize("n", [1, 4])
+def test_band_mesh_is_the_prism_side_in_strips(spec, n):
+    """The periodic tool: the prism's side surface (its area less the two end caps), the same
+    outward normals, each triangle within one strip W / n wide, no end caps."""
+    band, prism = tool_band_mesh(spec, n), tool_mesh(spec)
+    k = section_outline(spec).shape[0]
+    assert band.n_triangles == 2 * k * n
+    side = prism.face_areas_m2().sum() - 2 * spec.section_area_m2()
+    assert band.face_areas_m2().sum() == pytest.approx(side, rel=1e-12)
+    normals = np.unique(np.round(band.face_normals(), 9), axis=0)
+    assert (np.abs(normals[:, 1]) < 1e-12).all()          # no cap: nothing faces +-y
+    pn = prism.face_normals()
+    assert {tuple(v) for v in normals} == {tuple(v) for v in
+                                          np.unique(np.round(pn[np.abs(pn[:, 1]) < 1e-12], 9), axis=0)}
+    y = band.points_m[band.triangles][:, :, 1]
+    assert np.ptp(y, axis=1).max() == pytest.approx(spec.width_m / n, rel=1e-12)
+    y0 = spec.y_center_m - spec.width_m / 2
+    assert y.min() == pytest.approx(y0) and y.max() == pytest.approx(y0 + spec.width_m)
+    with pytest.raises(ValueError, match="positive integer"):
+        tool_band_mesh(spec, 0)

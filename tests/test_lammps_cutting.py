@@ -38,6 +38,15 @@ def test_tool_spheres_line_the_wedge_one_radius_inside():
     assert max(nearest) <= a * (1.0 + 1e-9)
 
 
+def test_periodic_row_is_refused_on_lammps_by_name(tmp_path):
+    from lammps_inputs.bpm_cutting import write_cutting
+    from tbcrun.config import ConfigError
+
+    with pytest.raises(ConfigError, match="periodic_y: the LAMMPS deck has no periodic row"):
+        write_cutting(quick_config(params="tbc", periodic_y=True), tmp_path)
+    assert not list(tmp_path.iterdir())   # nothing written
+
+
 @pytest.mark.yade
 def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
     from lammps_inputs.bpm_cutting import run_cutting

@@ -109,6 +109,12 @@ class CuttingConfig(ColumnarScene, Config):
     side_walls: bool = param(False, doc="frictionless walls on the y faces: a mirror plane each "
                              "side, so a row of ny columns stands for the inside of a wide "
                              "cut (the reduced model's slab)", record_default=False)
+    periodic_y: bool = param(False, doc="periodic across y with the period ny x column width: "
+                             "the row's y faces are bonded to their own images (interface "
+                             "bonds, as between rows of the full model), so a row of ny columns "
+                             "is a slice of an infinitely wide cut that keeps the traction "
+                             "between rows; the tool is a band of strips without ends",
+                             record_default=False)
     end_wall: bool = param(False, doc="a frictionless wall on the leading x face (the end the "
                            "tool moves towards): the coating goes on beyond the modelled length, "
                            "so the layer ahead is supported instead of free", record_default=False)
@@ -126,6 +132,9 @@ class CuttingConfig(ColumnarScene, Config):
         return params_input(self.params)
 
     def validate(self) -> None:
+        if self.periodic_y and self.side_walls:
+            raise ConfigError("CuttingConfig: periodic_y and side_walls exclude each other (a "
+                              "periodic row has no y faces to put walls on); choose one")
         if self.depth_m >= self.height_m - self.fixed_layer_m:
             raise ConfigError(f"CuttingConfig.depth_m = {self.depth_m}: must be < height_m - "
                               f"fixed_layer_m = {self.height_m - self.fixed_layer_m} (the tool "
@@ -152,7 +161,9 @@ class CuttingConfig(ColumnarScene, Config):
 
     def tool_spec(self):
         h = max(1.5 * self.depth_m + 4 * self.radius_m, 40e-6)
-        return self.wedge(height_m=h, length_m=0.8 * h, width_margin_m=3 * self.radius_m,
+        # periodic across y the tool spans exactly the period; otherwise 3 radii each side
+        margin = 0.0 if self.periodic_y else 3 * self.radius_m
+        return self.wedge(height_m=h, length_m=0.8 * h, width_margin_m=margin,
                           edge_radius_m=self.edge_radius_m)
 
     @property
@@ -255,9 +266,9 @@ def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
 
     A frictionless wall is the boundary condition of a mirror plane (no normal
     displacement, no shear traction): a row of columns between two of them is a slice of
-    a cut that is wide against the row.  YADE's periodic cell cannot give the same here,
-    since its collider refuses a body longer than half the period and the tool spans the
-    row's width.  The walls' contact modulus is ``tool_young_factor`` x the coating's: a
+    a cut that is wide against the row, but one whose rows slide past each other freely: no
+    bond crosses a wall.  ``periodic_y`` (:func:`periodic_cell`) keeps those bonds instead.
+    The walls' contact modulus is ``tool_young_factor`` x the coating's: a
     sphere against its mirror image has the normal stiffness 2 E R, and the facet contact
     of CohFrict gives 4 f E R / (2 f + 1) (1.90 E R for f = 10).  They reach from the
     fixed base to twice the layer's height, so that chips stay between them while they
@@ -287,6 +298,40 @@ def side_walls(cfg: CuttingConfig, layer, mat_cfg) -> list[int]:
     return ids
 
 
+# The periodic cell's extent along x and z, where the scene is not periodic: far beyond
+# anything the run reaches (fragments leave the tool at up to 370 m/s, 37 mm in the 100 µs of
+# a 200 µm stroke at 2 m/s), so that nothing meets its own image across x or z.
+PERIODIC_FAR_M = 1.0
+
+
+def tool_strips(cfg: CuttingConfig) -> int:
+    """Strips of the periodic tool band: 4 per column width (12.5 µm at 50 µm), so that each
+    facet spans a quarter of a column and less than half the period, as YADE's periodic
+    collider demands.  A sphere over a seam between two coplanar facets touches the second
+    one's edge only within sqrt(2 R δ) of the seam (δ its overlap with the face; 0.2 µm for
+    δ = 1e-3 R at R = 5 µm), where the edge contact's overlap is smaller than the face's."""
+    return 4 * cfg.ny
+
+
+def periodic_cell(cfg: CuttingConfig, layer) -> None:
+    """Make YADE's scene periodic across y with the row's width ``ny`` x column width.
+
+    The columns of :mod:`geometry.dem_columns` are packed in boxes that tile [0, ny W] in y,
+    so a particle at the row's +y face and one at its -y face are as far apart across the
+    period boundary as two neighbouring columns' particles are across their gap.  Along x
+    and z the cell reaches ``PERIODIC_FAR_M``: the scene is not periodic there in effect.
+    """
+    from yade import O
+
+    period = cfg.ny * cfg.column_width_m
+    lo, hi = layer.box_min_m, layer.box_max_m
+    if abs(lo[1]) > 1e-12 or abs(hi[1] - period) > 1e-12 * max(period, 1.0):
+        raise ConfigError(f"periodic_y: the layer spans y {lo[1]:.3e}..{hi[1]:.3e} m, not the "
+                          f"period 0..{period:.3e} m")
+    O.periodic = True
+    O.cell.setBox(PERIODIC_FAR_M, period, PERIODIC_FAR_M)
+
+
 def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     """Create the scene in YADE's ``O``; returns ids and bookkeeping."""
     from yade import O, ymport
@@ -294,7 +339,7 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
                               PyRunner)
 
     from geometry.mesh import write_mesh
-    from geometry.tool import tool_mesh
+    from geometry.tool import tool_band_mesh, tool_mesh
     from yade_scripts import bonded_material as bm
 
     mat_cfg = cfg.material()
@@ -303,6 +348,8 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
                           f"split), got {mat_cfg.law!r}")
     O.reset()
     layer = cfg.layer()
+    if cfg.periodic_y:
+        periodic_cell(cfg, layer)
     mat = bm.make_material(mat_cfg)
     spheres = np.column_stack([layer.positions_m, layer.radii_m])
     ids = bm.add_spheres(spheres, mat, block_rotations=mat_cfg.block_rotations)
@@ -314,8 +361,15 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     bond_stats = bm.create_bonds(mat_cfg)
     column = {i: int(c) for i, c in zip(ids, layer.column_id)}
     cross, changed = 0, 0
+    # periodic across y: a bond to a particle's image in the next period crosses the row's y
+    # face (the same column's, when ny = 1), an interface bond like those between rows
+    wrapped: set[tuple[int, int]] = set()
     for it in list(O.interactions):
-        if not it.isReal or column[it.id1] == column[it.id2]:
+        if not it.isReal:
+            continue
+        if cfg.periodic_y and tuple(it.cellDist) != (0, 0, 0):
+            wrapped.add((it.id1, it.id2))
+        elif column[it.id1] == column[it.id2]:
             continue
         cross += 1
         if cfg.interface == "none":
@@ -331,7 +385,8 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
         bm._TRACKER = bm.BondTracker()
     # the tool, added after bonding so its contacts are never cohesive
     spec = cfg.tool_spec()
-    stl = write_mesh(tool_mesh(spec), Path(workdir) / "tool.stl")
+    mesh = tool_band_mesh(spec, tool_strips(cfg)) if cfg.periodic_y else tool_mesh(spec)
+    stl = write_mesh(mesh, Path(workdir) / "tool.stl")
     tool_mat = O.materials.append(tool_material(mat_cfg, cfg.tool_young_factor,
                                                 cfg.tool_friction))
     tool_ids = O.bodies.append(ymport.stl(str(stl), material=tool_mat))
@@ -348,7 +403,7 @@ def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
     O.dt = cfg.dt_safety * dt_limit
     bond_stats = dict(bond_stats, bonds_after_interface=len(bm.bond_pairs()))
     return {"ids": ids, "tool_ids": list(tool_ids), "fixed": fixed, "layer": layer,
-            "wall_ids": wall_ids,
+            "wall_ids": wall_ids, "wrapped_pairs": wrapped,
             "tool_spec": spec, "bond_stats": bond_stats, "cross_column_pairs": cross,
             "interface_changed": changed, "dt_limit_s": dt_limit, "material": mat_cfg}
 
@@ -396,7 +451,8 @@ SITES = ("column", "x_face", "y_face")
 
 
 def broken_by_site(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, int], str],
-                   column_of: dict[int, int], nx: int) -> dict[str, dict[str, int]]:
+                   column_of: dict[int, int], nx: int,
+                   wrapped: Iterable[tuple[int, int]] = ()) -> dict[str, dict[str, int]]:
     """Bonds and broken bonds (tensile, shear) by where they sit: inside a ``column``, across
     an ``x_face`` (two columns of one row along x) or a ``y_face`` (two rows).
 
@@ -406,8 +462,14 @@ def broken_by_site(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, i
     differ in kind: the faces are the intercolumnar gaps (the weak lateral bonds of
     ``interface="weak"``), the columns the coating itself; and a reduced model between side
     walls has fewer y faces per width than the full model (none in one row), so the sites are
-    compared one by one (``studies/ch6_fidelity.py``)."""
+    compared one by one (``studies/ch6_fidelity.py``).  ``wrapped``: pairs bonded across the
+    period of a scene periodic across y (``periodic_y``), which sit on a y face whatever their
+    columns (one row's column faces its own image when ny = 1)."""
+    wrapped = {tuple(sorted(p)) for p in wrapped}
+
     def site(a: int, b: int) -> str:
+        if (min(a, b), max(a, b)) in wrapped:
+            return "y_face"
         ca, cb = column_of[a], column_of[b]
         if ca == cb:
             return "column"
@@ -507,7 +569,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     """
     from yade import O
 
-    from geometry.tool import tool_mesh
+    from geometry.tool import tool_band_mesh, tool_mesh
     from yade_scripts import bonded_material as bm
     from yade_scripts import checkpoint as ck
 
@@ -526,7 +588,8 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     scene = build(cfg, workdir)
     ids, tool_ids, fixed = scene["ids"], scene["tool_ids"], scene["fixed"]
     layer = scene["layer"]
-    mesh = tool_mesh(scene["tool_spec"])
+    mesh = (tool_band_mesh(scene["tool_spec"], tool_strips(cfg)) if cfg.periodic_y
+            else tool_mesh(scene["tool_spec"]))
     gap = 1.5 * cfg.radius_m
     total_travel = gap + cfg.travel_m
     n_steps = int(math.ceil(total_travel / cfg.speed_m_per_s / O.dt))
@@ -650,7 +713,7 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     if bm._TRACKER is not None:   # CohFrict: the tracker knows every broken pair
         out["broken_by_site"] = broken_by_site(
             bm._TRACKER.initial, bm._TRACKER.broken,
-            {b: int(c) for b, c in zip(ids, layer.column_id)}, cfg.nx)
+            {b: int(c) for b, c in zip(ids, layer.column_id)}, cfg.nx, scene["wrapped_pairs"])
     return out
 
 
