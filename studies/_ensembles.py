@@ -64,8 +64,11 @@ def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[
             row["quantities"][name] = {
                 "mean": m, "sd": sd, "n": n, "se": sd / math.sqrt(n) if n else math.nan,
                 "change": change, "band": band,
-                "accepted": bool(n and rn and abs(m - rm) <= band)}
-        row["accepted"] = all(v["accepted"] for v in row["quantities"].values())
+                # a quantity the reference lacks judges nothing (None); one the variant lacks
+                # refuses it
+                "accepted": None if not rn else bool(n and abs(m - rm) <= band)}
+        row["accepted"] = all(v["accepted"] for v in row["quantities"].values()
+                              if v["accepted"] is not None)
         rows.append(row)
     return rows
 

@@ -242,7 +242,7 @@ def execute(run_cfg: CuttingConfig, ctx) -> dict:
         "uncalibrated": run_cfg.params == "",
         "engine": run_cfg.engine,
         # where the bonds broke (columns, x faces, y faces); CohFrict on YADE only
-        **({"broken_by_site": out["broken_by_site"]} if "broken_by_site" in out else {}),
+        **{k: out[k] for k in ("broken_by_site", "broken_by_row") if k in out},
     }
 
 

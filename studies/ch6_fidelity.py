@@ -253,6 +253,19 @@ def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
             out[f"broken_{k}_columns_x_faces_per_m"] = (metrics[f"broken_{k}"] - y[k]) / w
         out["y_face_broken_fraction"] = ((y["tensile"] + y["shear"]) / y["bonds"] if y["bonds"]
                                          else float("nan"))
+    rows = metrics.get("broken_by_row")
+    bounded = cfg.periodic_y or cfg.side_walls
+    if rows is None and site is not None and cfg.ny == 1 and bounded and "column" in site:
+        # one bounded row: its bonds are those of its columns and x faces (runs stored before
+        # the split by row was recorded)
+        rows = [{k: site["column"][k] + site["x_face"][k] for k in ("bonds", "tensile", "shear")}]
+    if rows is not None:
+        # the rows away from a free side face: all of a periodic or walled row, the inner
+        # rows (not iy = 0, ny - 1) of a model with free sides (the full model)
+        split = row_split_per_m(rows, cfg.column_width_m, bounded)
+        for k in ("tensile", "shear"):
+            if math.isfinite(split[f"inner_{k}"]):
+                out[f"broken_{k}_inner_rows_per_m"] = split[f"inner_{k}"]
     if "cutting_energy_J" in metrics:
         out["cutting_energy_J_per_m"] = metrics["cutting_energy_J"] / w
     if "chips" in metrics:
@@ -269,12 +282,13 @@ def _with_site_split(outcome) -> dict:
     m = outcome.metrics
     f = outcome.folder.path / "broken_by_site.json"
     if "broken_by_site" not in m and f.exists():
-        m = dict(m, broken_by_site=json.loads(f.read_text())["broken_by_site"])
+        rec = json.loads(f.read_text())
+        m = dict(m, **{k: rec[k] for k in ("broken_by_site", "broken_by_row") if k in rec})
     return m
 
 
 def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
-    """``broken_by_site`` of a finished run, from a checkpoint that one of its attempts left
+    """``broken_by_site`` and ``broken_by_row`` of a finished run, from a checkpoint that one of its attempts left
     (``<run>/attempts/*/checkpoint``) or a copy of one, written to ``<run>/broken_by_site.json``
     with its source and step.  The split is that of the checkpoint's step: bonds broken after
     it are missing (the report takes the y-face breaks from it and the rest from the run's
@@ -285,10 +299,13 @@ def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
     from pathlib import Path
 
     from tbcrun.config import from_mapping
-    from yade_scripts.cutting import broken_by_site
+    from yade_scripts.cutting import broken_by_row, broken_by_site
 
     run_dir, checkpoint_dir = Path(run_dir), Path(checkpoint_dir)
     cfg = from_mapping(CuttingConfig, json.loads((run_dir / "config.json").read_text())["config"])
+    if cfg.periodic_y:
+        raise ConfigError(f"{run_dir}: a periodic row records its split itself (its bonds to "
+                          "images are not in the checkpoint's pairs)")
     st = pickle.loads((checkpoint_dir / "state.pkl").read_bytes())
     tracker = st["tracker"]
     # the layer's particles are the first bodies, in the layer's order (cutting.build)
@@ -296,10 +313,53 @@ def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
     split = broken_by_site(tracker.initial, tracker.broken, column_of, cfg.nx)
     y = split["y_face"]
     rec = {"broken_by_site": split, "source": str(checkpoint_dir), "step": st["step"],
+           "broken_by_row": broken_by_row(tracker.initial, tracker.broken, column_of, cfg.nx,
+                                          cfg.ny),
            "n_steps": st["n_steps"], "y_face_bonds_intact_at_step": y["bonds"] - y["tensile"]
            - y["shear"]}
     (run_dir / "broken_by_site.json").write_text(json.dumps(rec, indent=1))
     return rec
+
+
+def row_split_per_m(rows: list[dict], column_width_m: float, bounded: bool) -> dict:
+    """Tensile and shear breaks per unit width in the rows along a free side face ("edge":
+    iy = 0 and ny - 1 of a model with free sides) and in the others ("inner"; every row of a
+    periodic or walled model), from a ``broken_by_row`` list."""
+    edge = [] if bounded else [rows[0], rows[-1]] if len(rows) > 1 else rows
+    inner = rows if bounded else rows[1:-1]
+    out = {}
+    for name, group in (("edge", edge), ("inner", inner)):
+        for k in ("tensile", "shear"):
+            out[f"{name}_{k}"] = (sum(r[k] for r in group) / (len(group) * column_width_m)
+                                  if group else float("nan"))
+    return out
+
+
+def _rows_table(page, groups, arch) -> None:
+    """Breaks per unit width in edge and inner rows, for every run that has the split by row,
+    and the archived splits of the judged-against fidelity (checkpoints of its runs)."""
+    table = []
+    for name, runs in groups.items():
+        for o in runs:
+            m = _with_site_split(o)
+            if "broken_by_row" not in m:
+                continue
+            c = o.spec.config
+            r = row_split_per_m(m["broken_by_row"], c.column_width_m, c.periodic_y or c.side_walls)
+            table.append([o.spec.name, "end of the stroke"] + [r[k] for k in ROW_KEYS])
+    for e in (arch or {}).get("row_splits", []):
+        r = row_split_per_m(e["broken_by_row"], e["column_width_m"], False)
+        table.append([e["run_id"], f"checkpoint at {e['travel_past_contact_m'] * 1e6:.0f} µm "
+                      "past contact"] + [r[k] for k in ROW_KEYS])
+    if table:
+        page.table("Breaks in the rows along a free side face ('edge': the first and last row of "
+                   "a model with free sides) and in the others ('inner'; every row of a periodic "
+                   "or walled model), in columns and on x faces, per metre of width",
+                   ["run", "when"] + [k.replace("_", " ") + " (1/m)" for k in ROW_KEYS], table,
+                   csv_name="breaks_by_row.csv")
+
+
+ROW_KEYS = ("edge_tensile", "edge_shear", "inner_tensile", "inner_shear")
 
 
 def modes_of(outcomes) -> list[str]:
@@ -323,6 +383,8 @@ QUANTITIES = {
     "tensile breaks in columns, x faces (1/m)":
         lambda m: m["broken_tensile_columns_x_faces_per_m"],
     "shear breaks in columns, x faces (1/m)": lambda m: m["broken_shear_columns_x_faces_per_m"],
+    "tensile breaks in inner rows (1/m)": lambda m: m["broken_tensile_inner_rows_per_m"],
+    "shear breaks in inner rows (1/m)": lambda m: m["broken_shear_inner_rows_per_m"],
     "y-face bonds broken (fraction)": lambda m: m["y_face_broken_fraction"],
     "removed mass (kg/m)": lambda m: m["removed_mass_kg_per_m"],
     "chunk mass share": lambda m: m["chips"]["chunk_mass_share"],
@@ -379,7 +441,8 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
         for q in QUANTITIES:
             v = r["quantities"][q]
             cells.append(f"{v['mean']:.4g} ± {v['sd']:.2g}" if v["n"] else "—")
-            cells.append("" if n == ref_name else
+            cells.append("" if n == ref_name else "not judged (no reference value)"
+                         if v["accepted"] is None else
                          f"{100 * v['change']:+.0f} % {'ok' if v['accepted'] else 'out'}")
         cells += [", ".join(f"{modes.count(m)} {m}" for m in sorted(set(modes))),
                   "reference" if n == ref_name else ("accepted" if r["accepted"] else "refused")]
@@ -397,6 +460,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
                    "Speed against accuracy of the cutting model's reductions: mean wall time "
                    "of a run against the change of the ensemble mean, error bars one standard "
                    "deviation over packings.", ref_name)
+    _rows_table(page, groups, arch)
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     chip_histogram(ax, per_width)
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "

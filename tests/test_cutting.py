@@ -40,6 +40,29 @@ def test_broken_bonds_by_site_on_a_known_layout():
     assert s["y_face"] == {"bonds": 3, "tensile": 2, "shear": 0}      # (0, 3), (2, 4), (1, 4)
 
 
+def test_broken_bonds_by_row_on_a_known_layout():
+    from studies.ch6_fidelity import _per_width
+    from yade_scripts.cutting import broken_by_row
+
+    # 2 x 3 columns (id = iy nx + ix): bodies 0-1 in row 0, 2-3 in row 1, 4-5 in row 2
+    column_of = {0: 0, 1: 1, 2: 2, 3: 3, 4: 4, 5: 5}
+    initial = [(0, 1), (2, 3), (4, 5), (1, 3), (3, 5), (0, 4)]
+    broken = {(0, 1): "tensile", (2, 3): "shear", (4, 5): "tensile", (1, 3): "shear",
+              (0, 4): "tensile"}
+    rows = broken_by_row(initial, broken, column_of, nx=2, ny=3, wrapped=[(4, 0)])
+    assert rows == [{"bonds": 1, "tensile": 1, "shear": 0}, {"bonds": 1, "tensile": 0, "shear": 1},
+                    {"bonds": 1, "tensile": 1, "shear": 0}]     # y faces (1,3), (3,5), (0,4) in none
+    # per width: the inner row of a model with free sides, every row of a bounded one
+    free = CuttingConfig(nx=2, ny=3)
+    m = _per_width({"broken_by_row": rows}, free)
+    assert m["broken_shear_inner_rows_per_m"] == pytest.approx(1 / 50e-6)
+    assert m["broken_tensile_inner_rows_per_m"] == 0.0
+    m = _per_width({"broken_by_row": rows}, CuttingConfig(nx=2, ny=3, periodic_y=True))
+    assert m["broken_tensile_inner_rows_per_m"] == pytest.approx(2 / 150e-6)
+    assert "broken_tensile_inner_rows_per_m" not in _per_width({"broken_by_row": rows[:2]},
+                                                               CuttingConfig(nx=2, ny=2))
+
+
 def test_failure_mode_rule():
     assert failure_mode(0.7, 0.1) == "brittle"
     assert failure_mode(0.1, 0.2) == "ductile"
@@ -166,6 +189,9 @@ def test_periodic_row_cut_breaks_its_y_faces(tmp_path):
     assert sum(v["bonds"] for v in site.values()) == out["bonds"]
     for k in ("tensile", "shear"):
         assert sum(v[k] for v in site.values()) == out[k][-1]
+    # the one row holds every bond but those to its images
+    (row,) = out["broken_by_row"]
+    assert row == {k: site["column"][k] + site["x_face"][k] for k in row}
     assert site["y_face"]["bonds"] > 20
     assert site["y_face"]["tensile"] + site["y_face"]["shear"] > 0
     assert out["bonds"] - out["bonds_intact_end"] == out["tensile"][-1] + out["shear"][-1]
@@ -297,6 +323,14 @@ def test_ensemble_acceptance_rule():
         for k in ("mean", "sd", "n", "change", "band"):
             assert a["quantities"]["F"][k] == pytest.approx(b["quantities"]["F"][k])
     assert arch[0]["archived"] and not arch[1]["archived"]
+    # a quantity the reference lacks judges nothing; one the variant lacks refuses it
+    two = {"F": lambda q: q["f"], "G": lambda q: q["g"]}
+    rows = compare_ensembles({"reference": [{"f": 10.0}], "v": [{"f": 10.5, "g": 1.0}]}, two,
+                             "reference")
+    assert rows[1]["quantities"]["G"]["accepted"] is None and rows[1]["accepted"]
+    rows = compare_ensembles({"reference": [{"f": 10.0, "g": 1.0}], "v": [{"f": 10.5}]}, two,
+                             "reference")
+    assert rows[1]["quantities"]["G"]["accepted"] is False and not rows[1]["accepted"]
 
 
 def test_archived_ensemble_is_found_by_its_run_ids(tmp_path):

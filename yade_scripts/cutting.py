@@ -483,6 +483,33 @@ def broken_by_site(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, i
     return out
 
 
+def broken_by_row(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, int], str],
+                  column_of: dict[int, int], nx: int, ny: int,
+                  wrapped: Iterable[tuple[int, int]] = ()) -> list[dict[str, int]]:
+    """Per row of columns (iy = 0 .. ny-1, the columns with ids iy nx .. iy nx + nx - 1): the
+    bonds and broken bonds (tensile, shear) inside it, in its columns and on its x faces; the
+    y faces between rows (and, periodic across y, those to an image) belong to no row.
+
+    So that the rows along a free side face (iy = 0 and ny - 1 of a model with free sides)
+    can be told from the inner rows, which stand for the inside of a wide cut."""
+    wrapped = {tuple(sorted(p)) for p in wrapped}
+    out = [{"bonds": 0, "tensile": 0, "shear": 0} for _ in range(ny)]
+
+    def row(a: int, b: int) -> int | None:
+        ra, rb = column_of[a] // nx, column_of[b] // nx
+        return ra if ra == rb and (min(a, b), max(a, b)) not in wrapped else None
+
+    for a, b in initial:
+        r = row(a, b)
+        if r is not None:
+            out[r]["bonds"] += 1
+    for (a, b), mode in broken.items():
+        r = row(a, b)
+        if r is not None:
+            out[r][mode] += 1
+    return out
+
+
 def particle_motion(ids: list[int]) -> tuple[float, float]:
     """Translational plus rotational kinetic energy [J] and the largest speed [m/s] of the
     bodies ``ids``, in one pass (YADE's ``State.inertia`` is the diagonal of the inertia
@@ -711,9 +738,11 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         "material": scene["material"],
     })
     if bm._TRACKER is not None:   # CohFrict: the tracker knows every broken pair
-        out["broken_by_site"] = broken_by_site(
-            bm._TRACKER.initial, bm._TRACKER.broken,
-            {b: int(c) for b, c in zip(ids, layer.column_id)}, cfg.nx, scene["wrapped_pairs"])
+        column_of = {b: int(c) for b, c in zip(ids, layer.column_id)}
+        out["broken_by_site"] = broken_by_site(bm._TRACKER.initial, bm._TRACKER.broken,
+                                               column_of, cfg.nx, scene["wrapped_pairs"])
+        out["broken_by_row"] = broken_by_row(bm._TRACKER.initial, bm._TRACKER.broken,
+                                             column_of, cfg.nx, cfg.ny, scene["wrapped_pairs"])
     return out
 
 
