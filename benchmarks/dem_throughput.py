@@ -43,7 +43,11 @@ import json, sys, time
 from yade import O
 from yade_scripts.cutting import CuttingConfig, build
 nx, ny, warm, steps, work = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
-info = build(CuttingConfig(nx=nx, ny=ny, params="tbc", vtk_every_m=0.0), work)
+# free: the SPEC scene as timed since 2026-12-18 (no lateral bonds); walls / periodic: the
+# reduced models of ch6-fidelity, with lateral bonds at 0.1
+side = {"free": {}, "walls": {"side_walls": True, "interface": "weak"},
+        "periodic": {"periodic_y": True, "interface": "weak"}}[sys.argv[6]]
+info = build(CuttingConfig(nx=nx, ny=ny, params="tbc", vtk_every_m=0.0, **side), work)
 O.run(warm, True)
 O.timingEnabled = True
 for e in O.engines:
@@ -51,19 +55,19 @@ for e in O.engines:
 t = time.perf_counter(); O.run(steps, True); wall = time.perf_counter() - t
 n = len(info["ids"])
 import resource
-print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n,
+print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n, "boundary": sys.argv[6],
       "rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
       "interactions": len(O.interactions), "wall_s": wall, "particle_steps_per_s": n * steps / wall,
       "engine_s": {type(e).__name__: e.execTime / 1e9 for e in O.engines}}))
 """
 
 
-def measure(threads: int, a, copies: int = 1) -> list[dict]:
+def measure(threads: int, a, copies: int = 1, boundary: str = "free") -> list[dict]:
     """``copies`` runs at once, each in its own interpreter on ``threads`` threads."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     with tempfile.TemporaryDirectory() as work:
         procs = [subprocess.Popen([sys.executable, "-c", CHILD, str(a.nx), str(a.ny), str(a.warm),
-                                   str(a.steps), work + f"/{k}"], env=env, text=True,
+                                   str(a.steps), work + f"/{k}", boundary], env=env, text=True,
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                   cwd=Path(__file__).resolve().parents[1])
                  for k in range(copies)]
@@ -118,8 +122,13 @@ def main() -> None:
                     "independent runs, against which the threads' scaling is judged)")
     ap.add_argument("--lammps", action="store_true",
                     help="also time the same scene on LAMMPS bpm/rotational, 1 and 2 MPI ranks")
+    ap.add_argument("--boundaries", nargs="+", choices=("walls", "periodic"), default=[],
+                    help="instead: time the scene's y boundaries side by side on one thread "
+                    "(frictionless walls against periodic across y; e.g. --ny 1), alternating")
     a = ap.parse_args()
     before = machine_state()
+    if a.boundaries:
+        return compare_boundaries(a, before)
     rows, pairs, lmp = [], [], []
     for r in range(a.reps):
         for th in (a.threads if r % 2 == 0 else a.threads[::-1]):
@@ -159,6 +168,27 @@ def main() -> None:
         rows += [{"two_runs_together": p} for p in pairs]
     path = write_result("dem_throughput", {"machine_before": before, "nx": a.nx, "ny": a.ny,
                                            "steps": a.steps, "runs": rows, **summary})
+    print(json.dumps(summary), f"\ndem_throughput: {path}")
+
+
+def compare_boundaries(a, before) -> None:
+    """The same scene with each y boundary of ``a.boundaries`` on one thread, the order
+    alternating over ``a.reps`` rounds; medians and their ratio to the first boundary's."""
+    rows = []
+    for r in range(a.reps):
+        for b in (a.boundaries if r % 2 == 0 else a.boundaries[::-1]):
+            (row,) = measure(1, a, boundary=b)
+            rows.append(row)
+            print(f"round {r + 1}, {b}: {row['particle_steps_per_s']:.3g} particle-steps/s "
+                  f"({row['wall_s']:.1f} s), Collider "
+                  f"{row['engine_s'].get('InsertionSortCollider', 0):.2f} s", flush=True)
+    med = {b: statistics.median(x["particle_steps_per_s"] for x in rows if x["boundary"] == b)
+           for b in a.boundaries}
+    summary = {"median_particle_steps_per_s": med,
+               "ratio_to_first": {b: med[b] / med[a.boundaries[0]] for b in a.boundaries}}
+    path = write_result("dem_throughput", {"machine_before": before, "nx": a.nx, "ny": a.ny,
+                                           "steps": a.steps, "warm": a.warm, "mode": "boundaries",
+                                           "runs": rows, **summary})
     print(json.dumps(summary), f"\ndem_throughput: {path}")
 
 

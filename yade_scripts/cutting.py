@@ -12,6 +12,11 @@ Scene
   intercolumnar gaps; touching columns still carry compression and friction);
   ``"weak"`` – bonds across faces with strengths scaled by ``interface_factor``;
   ``"full"`` – bonded as the column interiors (a monolithic block).
+* Sides across y (the reduced models of ``studies/ch6_fidelity.py``): free (the SPEC
+  block), ``side_walls`` (frictionless walls: mirror planes, no bond across them) or
+  ``periodic_y`` (YADE's periodic cell with the period ``ny`` x column width: the row's
+  y faces are bonded to their images by interface bonds, as rows of the full model are
+  to each other; the tool is then a band of strips, :func:`tool_strips`).
 * Bottom fixed: particles whose centre lies below ``fixed_layer_m``.
 * Tool: the wedge of :mod:`geometry.tool` (rake, clearance, edge radius), written
   as STL and imported with ``ymport.stl``, moving along -x at ``speed_m_per_s``
