@@ -124,8 +124,12 @@ class CuttingStudyConfig(Config):
     # chunk share, failure mode and the shear breaks in the columns and on the x faces (+0 %),
     # but 25 % fewer tensile breaks there (band 17 %), 25 % less cutting energy, no y faces
     # (the full model breaks 99.6 % of its, 37 bonds per µm of width) and far smaller
-    # steady-window means (debris leaves the path sooner): refused by the rule, and
-    # still the best measured reduction (a walled row of two is no better at 1.9 x the cost).
+    # steady-window means (debris leaves the path sooner): refused by the rule (a
+    # walled row of two is no better at 1.9 x the cost).  The row periodic across y
+    # (periodic_y, ch6-fidelity's slab-periodic, 3 packings) costs the same and also gives the
+    # total shear breaks, the y faces and the steady means, with the same deficits in column
+    # tensile breaks (-30 %) and energy (-26 %): the better candidate, not yet the default,
+    # since the production matrix below was measured on the walled slab.
     scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
@@ -269,6 +273,14 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                   "µm of width, at the first push) and far smaller steady-window means, which "
                   "average the debris left in the tool's path after the layer has gone: read the "
                   "broken-bond totals and the mean forces below with that in mind.")
+    if scene.ny == 1 and scene.periodic_y and scene.nx >= 8 and scene.mass_scale == 1.0:
+        page.note("Reduced model: one row of columns periodic across y (its y faces bonded to "
+                  "their images by the interface bonds), judged by the packing ensembles of "
+                  "ch6-fidelity (3 packings, 100 µm past contact): it gives the full model's first "
+                  "peak (-3 %), peak F_z, removed mass, chunk share, failure mode, total shear "
+                  "breaks (-6 %), y-face breaks and steady-window means, but 30 % fewer tensile "
+                  "breaks in the columns and 26 % less cutting energy: the same row of particles "
+                  "breaks fewer bonds in tension when its neighbours are its own images.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

@@ -113,6 +113,49 @@ particle-steps/s) on one core beside one other job, the slab at about 143 steps/
 10 x less wall time a run.  The earlier 8-column runs (2026-12-18, Intel Xeon VM) gave first
 peaks of 3.85 and 4.13 N on packings 0 and 1, against 3.87 and 4.13 N here: the first push
 repeats across machines to 0.5 %, the debris does not.
+
+The reference ensemble above is archived (``studies/archive/ch6-fidelity-reference.json``,
+:data:`ARCHIVE`): run folders are not committed and its three runs cost 5 h of a core on that
+machine, 2.5 x that on the AVX2-only EPYC, so ``make ch6-fidelity`` judges the reductions
+against the archived means and standard deviations wherever its design's reference runs have
+the archived run ids (the hash of configuration, seed and calibrated material), and reruns
+them only with ``rerun_archived``.
+
+Periodic across y (``slab-periodic``), measured 2026-12-24 on the 2-core AVX2-only AMD EPYC
+(family 25 model 1, Zen 3; 1,033-1,126 s a run on one core, beside one other run), packings 0,
+1, 3, against the archived reference, per unit width, the change of the mean:
+
+==========================  ==================  ==================  ==================
+per unit width              reference (3)       slab-walls (6)      slab-periodic (3)
+==========================  ==================  ==================  ==================
+peak F_x                    13,330 ± 430 N/m    -9 %, ok            -3 %, ok
+peak abs F_z                2,888 ± 150 N/m     -3 %, ok            +3 %, ok
+removed mass, chunk share   1.748e-4 kg/m       +0 %, +1 %, ok      +3 %, +1 %, ok
+mean F_x, mean F_z          49, 38 N/m          -89 %, -97 %, out   -19 %, -17 %, ok
+shear breaks                8.43e7 ± 0.34e7 /m  -34 %, out          -6 %, ok
+ in columns, x faces        5.59e7 ± 0.35e7 /m  +0 %, ok            -8 %, ok
+tensile breaks              7.80e7 ± 1.2e7 /m   -33 %, out          -19 %, out
+ in columns, x faces        6.97e7 ± 1.2e7 /m   -25 %, out          -30 %, out (2.9 SE)
+y-face bonds broken         0.9957              none, out           0.960 ± 0.039, ok
+cutting energy              0.069 ± 0.014 J/m   -25 %, out          -26 %, out (1.9 SE)
+==========================  ==================  ==================  ==================
+
+The periodic row bonds its +y face to its own -y face's image (44.6 interface bonds per µm of
+width, the full model's 37 with its free sides) and breaks them as the full model breaks its
+y faces, so its total shear breaks, its y faces and its steady-window means now agree, and it
+costs what the walled slab costs (``benchmarks/dem_throughput.py --boundaries``: 2.28e5
+against 2.34e5 particle-steps/s, 0.98 x, on one idle core of the same CPU).  Its tensile breaks
+in the columns stay 30 % short and its cutting energy 26 %: refused by the rule, on two
+quantities instead of the walled slab's six.  Where the tensile deficit comes from, measured:
+the full model's rows split at 31 µm past contact (packing 0 rerun on the same machine and
+stopped there; 99.5 % of the breaks it had by then had happened by 17.5 µm) give 5.97e7 /m tensile breaks in
+the columns of its two edge rows and 5.33e7 /m in its four inner ones, so the free side faces
+add 12 %, not 30 %; and its row 0, which holds exactly the particles of the one-row models of
+seed 0 (21,459 bonds in both), breaks 3,271 bonds in tension and 2,782 in shear there, against
+2,316 and 2,496 in the periodic row alone: the same row breaks 29 % fewer bonds in tension
+when its neighbours are its own images.  So the columns of the full model are loaded in tension
+by neighbouring rows that differ from them, which neither a mirror plane nor a one-row period
+gives.
 """
 from __future__ import annotations
 
@@ -253,12 +296,8 @@ def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
             out[f"broken_{k}_columns_x_faces_per_m"] = (metrics[f"broken_{k}"] - y[k]) / w
         out["y_face_broken_fraction"] = ((y["tensile"] + y["shear"]) / y["bonds"] if y["bonds"]
                                          else float("nan"))
-    rows = metrics.get("broken_by_row")
+    rows = rows_of(metrics, cfg)
     bounded = cfg.periodic_y or cfg.side_walls
-    if rows is None and site is not None and cfg.ny == 1 and bounded and "column" in site:
-        # one bounded row: its bonds are those of its columns and x faces (runs stored before
-        # the split by row was recorded)
-        rows = [{k: site["column"][k] + site["x_face"][k] for k in ("bonds", "tensile", "shear")}]
     if rows is not None:
         # the rows away from a free side face: all of a periodic or walled row, the inner
         # rows (not iy = 0, ny - 1) of a model with free sides (the full model)
@@ -321,6 +360,18 @@ def site_split_from_checkpoint(run_dir, checkpoint_dir) -> dict:
     return rec
 
 
+def rows_of(metrics: dict, cfg: CuttingConfig) -> list[dict] | None:
+    """A run's ``broken_by_row``; for one row between walls or periodic, from ``broken_by_site``
+    where the run was stored before the split by row was recorded (its bonds are those of its
+    columns and x faces)."""
+    rows = metrics.get("broken_by_row")
+    site = metrics.get("broken_by_site")
+    if rows is None and site and "column" in site and cfg.ny == 1 and (cfg.periodic_y
+                                                                       or cfg.side_walls):
+        rows = [{k: site["column"][k] + site["x_face"][k] for k in ("bonds", "tensile", "shear")}]
+    return rows
+
+
 def row_split_per_m(rows: list[dict], column_width_m: float, bounded: bool) -> dict:
     """Tensile and shear breaks per unit width in the rows along a free side face ("edge":
     iy = 0 and ny - 1 of a model with free sides) and in the others ("inner"; every row of a
@@ -328,7 +379,7 @@ def row_split_per_m(rows: list[dict], column_width_m: float, bounded: bool) -> d
     edge = [] if bounded else [rows[0], rows[-1]] if len(rows) > 1 else rows
     inner = rows if bounded else rows[1:-1]
     out = {}
-    for name, group in (("edge", edge), ("inner", inner)):
+    for name, group in (("edge", edge), ("inner", inner), ("row_0", rows[:1])):
         for k in ("tensile", "shear"):
             out[f"{name}_{k}"] = (sum(r[k] for r in group) / (len(group) * column_width_m)
                                   if group else float("nan"))
@@ -341,11 +392,11 @@ def _rows_table(page, groups, arch) -> None:
     table = []
     for name, runs in groups.items():
         for o in runs:
-            m = _with_site_split(o)
-            if "broken_by_row" not in m:
-                continue
             c = o.spec.config
-            r = row_split_per_m(m["broken_by_row"], c.column_width_m, c.periodic_y or c.side_walls)
+            rows = rows_of(_with_site_split(o), c)
+            if rows is None:
+                continue
+            r = row_split_per_m(rows, c.column_width_m, c.periodic_y or c.side_walls)
             table.append([o.spec.name, "end of the stroke"] + [r[k] for k in ROW_KEYS])
     for e in (arch or {}).get("row_splits", []):
         r = row_split_per_m(e["broken_by_row"], e["column_width_m"], False)
@@ -354,12 +405,15 @@ def _rows_table(page, groups, arch) -> None:
     if table:
         page.table("Breaks in the rows along a free side face ('edge': the first and last row of "
                    "a model with free sides) and in the others ('inner'; every row of a periodic "
-                   "or walled model), in columns and on x faces, per metre of width",
+                   "or walled model), in columns and on x faces, per metre of width.  'row 0' is "
+                   "the row at y = 0, which in the full model holds the same particles as the "
+                   "one-row models of the same packing seed (paired comparison)",
                    ["run", "when"] + [k.replace("_", " ") + " (1/m)" for k in ROW_KEYS], table,
                    csv_name="breaks_by_row.csv")
 
 
-ROW_KEYS = ("edge_tensile", "edge_shear", "inner_tensile", "inner_shear")
+ROW_KEYS = ("edge_tensile", "edge_shear", "inner_tensile", "inner_shear", "row_0_tensile",
+            "row_0_shear")
 
 
 def modes_of(outcomes) -> list[str]:
