@@ -153,9 +153,19 @@ the columns of its two edge rows and 5.33e7 /m in its four inner ones, so the fr
 add 12 %, not 30 %; and its row 0, which holds exactly the particles of the one-row models of
 seed 0 (21,459 bonds in both), breaks 3,271 bonds in tension and 2,782 in shear there, against
 2,316 and 2,496 in the periodic row alone: the same row breaks 29 % fewer bonds in tension
-when its neighbours are its own images.  So the columns of the full model are loaded in tension
-by neighbouring rows that differ from them, which neither a mirror plane nor a one-row period
-gives.
+when its neighbours are its own images.  A row of two periodic across y (``row2-periodic``,
+packings 0 and 1 so far; 2,331-2,460 s a run) does not close the gap: its rows are the full
+model's rows 0 and 1 of the same seed (21,459 and 21,624 bonds in both), and on packing 0 they
+break 2,287 and 2,113 bonds in tension against the full model's 3,271 and 2,807 (-30 %, -25 %),
+2,575 and 2,514 in shear against 2,782 and 2,535 (-7 %, -1 %); over its two packings its
+column tensile breaks are -20 % (out), its total tensile -12 % and its shear +3 % (in), its
+energy -26 % (out), its first peak -0 %.  So it is not the neighbour's difference that the
+reductions lack.  What every bounded model shares, and the free-sided 8 x 6 block does not, is
+that the layer cannot widen: a period or a mirror plane holds the mean lateral strain at zero
+(plane strain across y), while the block's free sides let the layer, compressed by the tool,
+expand sideways, which puts its columns in lateral tension, most along the free faces (the edge
+rows' +12 %).  That reading is not yet tested; its tests are the free one-row slab (``slab``)
+on three packings and a periodic row whose period is stress-controlled to zero lateral stress.
 """
 from __future__ import annotations
 
