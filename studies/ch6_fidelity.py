@@ -523,7 +523,10 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     ensemble_chart(page, rows, walls, "speed_accuracy",
                    "Speed against accuracy of the cutting model's reductions: mean wall time "
                    "of a run against the change of the ensemble mean, error bars one standard "
-                   "deviation over packings.", ref_name)
+                   "deviation over packings."
+                   + (f"  The archived '{ref_name}' ran on {arch['cpu']}: its wall time compares "
+                      "with the others' only where they ran on the same CPU." if arch else ""),
+                   ref_name)
     _rows_table(page, groups, arch)
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     chip_histogram(ax, per_width)
