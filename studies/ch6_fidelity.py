@@ -160,12 +160,14 @@ break 2,287 and 2,113 bonds in tension against the full model's 3,271 and 2,807 
 2,575 and 2,514 in shear against 2,782 and 2,535 (-7 %, -1 %); over its two packings its
 column tensile breaks are -20 % (out), its total tensile -12 % and its shear +3 % (in), its
 energy -26 % (out), its first peak -0 %.  So it is not the neighbour's difference that the
-reductions lack.  What every bounded model shares, and the free-sided 8 x 6 block does not, is
-that the layer cannot widen: a period or a mirror plane holds the mean lateral strain at zero
-(plane strain across y), while the block's free sides let the layer, compressed by the tool,
-expand sideways, which puts its columns in lateral tension, most along the free faces (the edge
-rows' +12 %).  That reading is not yet tested; its tests are the free one-row slab (``slab``)
-on three packings and a periodic row whose period is stress-controlled to zero lateral stress.
+reductions lack.  Nor is it the lateral constraint of a period or a mirror plane (plane strain
+across y against the block's free sides): the same row with both sides free (``slab``, packing
+0, 1,005 s) breaks 2,426 bonds in tension and 2,537 in shear, 5 % and 2 % more than periodic and
+still 26 % fewer in tension than as row 0 of the full model; its cutting energy, 0.050 J/m, is
+as short as the bounded rows' (the reference's 0.069 ± 0.014).  Every model of one or two rows
+measured so far, free, walled or periodic, breaks 20-30 % fewer bonds in tension in its columns
+and takes 25-28 % less energy per width than the 8 x 6 block; what in the six rows together
+loads the columns in tension is not found yet.
 """
 from __future__ import annotations
 
