@@ -145,8 +145,8 @@ width, the full model's 37 with its free sides) and breaks them as the full mode
 y faces, so its total shear breaks, its y faces and its steady-window means now agree, and it
 costs what the walled slab costs (``benchmarks/dem_throughput.py --boundaries``: 2.28e5
 against 2.34e5 particle-steps/s, 0.98 x, on one idle core of the same CPU).  Its tensile breaks
-in the columns stay 30 % short and its cutting energy 26 %: refused by the rule, on two
-quantities instead of the walled slab's six.  Where the tensile deficit comes from, measured:
+in the columns stay 30 % short (the total 19 %) and its cutting energy 26 %: refused by the
+rule, on three of the twelve quantities where the walled slab is refused on seven.  Where the tensile deficit comes from, measured:
 the full model's rows split at 31 µm past contact (packing 0 rerun on the same machine and
 stopped there; 99.5 % of the breaks it had by then had happened by 17.5 µm) give 5.97e7 /m tensile breaks in
 the columns of its two edge rows and 5.33e7 /m in its four inner ones, so the free side faces
@@ -154,12 +154,13 @@ add 12 %, not 30 %; and its row 0, which holds exactly the particles of the one-
 seed 0 (21,459 bonds in both), breaks 3,271 bonds in tension and 2,782 in shear there, against
 2,316 and 2,496 in the periodic row alone: the same row breaks 29 % fewer bonds in tension
 when its neighbours are its own images.  A row of two periodic across y (``row2-periodic``,
-packings 0 and 1 so far; 2,331-2,460 s a run) does not close the gap: its rows are the full
+packings 0, 1, 3; 2,331-2,460 s a run) does not close the gap: its rows are the full
 model's rows 0 and 1 of the same seed (21,459 and 21,624 bonds in both), and on packing 0 they
 break 2,287 and 2,113 bonds in tension against the full model's 3,271 and 2,807 (-30 %, -25 %),
-2,575 and 2,514 in shear against 2,782 and 2,535 (-7 %, -1 %); over its two packings its
-column tensile breaks are -20 % (out), its total tensile -12 % and its shear +3 % (in), its
-energy -26 % (out), its first peak -0 %.  So it is not the neighbour's difference that the
+2,575 and 2,514 in shear against 2,782 and 2,535 (-7 %, -1 %); over its three packings its
+column tensile breaks are -25 %, its total tensile -16 %, its energy -24 % and its steady
+means -72 % and -93 % (all out), its shear breaks -1 %, first peak -0 %, peak F_z +4 % and
+y faces (98.5 % broken) in: refused on five quantities at 2.2 x the slab's cost.  So it is not the neighbour's difference that the
 reductions lack.  Nor is it the lateral constraint of a period or a mirror plane (plane strain
 across y against the block's free sides): the same row with both sides free (``slab``, packing
 0, 1,005 s) breaks 2,426 bonds in tension and 2,537 in shear, 5 % and 2 % more than periodic and
