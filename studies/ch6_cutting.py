@@ -117,20 +117,18 @@ from yade_scripts.cutting import CuttingConfig
 
 @dataclass(frozen=True)
 class CuttingStudyConfig(Config):
-    # The production candidate: one row of 8 columns between frictionless walls (mirror
-    # planes: the inside of a wide cut), the calibrated material, no density scaling, the
-    # measured step (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 2026-12-24,
-    # 3 reference and 6 slab packings) it gives the first peak (-9 %), peak F_z, removed mass,
-    # chunk share, failure mode and the shear breaks in the columns and on the x faces (+0 %),
-    # but 25 % fewer tensile breaks there (band 17 %), 25 % less cutting energy, no y faces
-    # (the full model breaks 99.6 % of its, 37 bonds per µm of width) and far smaller
-    # steady-window means (debris leaves the path sooner): refused by the rule (a
-    # walled row of two is no better at 1.9 x the cost).  The row periodic across y
-    # (periodic_y, ch6-fidelity's slab-periodic, 3 packings) costs the same and also gives the
-    # total shear breaks, the y faces and the steady means, with the same deficits in column
-    # tensile breaks (-30 %) and energy (-26 %): the better candidate, not yet the default,
-    # since the production matrix below was measured on the walled slab.
-    scene: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, mass_scale=1.0,
+    # The production fidelity: one row of 8 columns periodic across y (its +y face bonded to
+    # its own -y face's image by the interface bonds, as the full model's rows are bonded to
+    # each other), the calibrated material, no density scaling, the measured step
+    # (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 3 packings each, the
+    # archived reference) it gives nine of the twelve quantities within the rule (first peak
+    # -3 %, peak F_z, removed mass, chunk share, shear breaks, y faces, steady means), and is
+    # refused on three: tensile breaks in the columns -30 % (total -19 %) and cutting energy
+    # -26 %.  The walled row (side_walls) is refused on seven at the same cost, a periodic row of
+    # two on five at 2.2 x: no cheaper model is closer, so this is the production fidelity with
+    # its two deficits stated on the page.  LAMMPS has no periodic row yet: send a run there
+    # with scene.periodic_y=false scene.side_walls=true.
+    scene: CuttingConfig = param(CuttingConfig(ny=1, periodic_y=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
                                         doc="depths of the depth series", gt=0.0)

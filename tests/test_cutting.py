@@ -230,7 +230,7 @@ def test_ch6_quick_single_run(tmp_path):
 
     cfg = STUDY.config(quick=True, data={"depths_m": [15e-6], "speeds_m_per_s": [2.0],
                                          "scene": {"travel_m": 25e-6}, "scatter_packings": []})
-    assert cfg.scene.side_walls and cfg.scene.params == "tbc"   # the production model, small
+    assert cfg.scene.periodic_y and cfg.scene.params == "tbc"   # the production model, small
     out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
                     executor="inline", stream=io.StringIO())
     assert [o.status for o in out] == ["done"]

@@ -101,7 +101,7 @@ def test_ch6_sends_a_run_to_lammps_on_two_ranks(tmp_path):
 
     data = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scatter_packings": [],
             "scene": {"travel_m": 10e-6, "samples_per_m": 4e7, "engine": "lammps",
-                      "lammps_ranks": 2}}
+                      "lammps_ranks": 2, "periodic_y": False, "side_walls": True}}
     cfg = STUDY.config(quick=True, data=data)
     out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
                     executor="inline", stream=io.StringIO())
@@ -111,7 +111,9 @@ def test_ch6_sends_a_run_to_lammps_on_two_ranks(tmp_path):
     assert m["broken_tensile"] + m["broken_shear"] == m["bonds"] - m["bonds_intact_end"]
     assert (out[0].folder.path / "cutting.in").is_file()
     yade_cfg = STUDY.config(quick=True, data=dict(data, scene={"travel_m": 10e-6,
-                                                               "samples_per_m": 4e7}))
+                                                               "samples_per_m": 4e7,
+                                                               "periodic_y": False,
+                                                               "side_walls": True}))
     assert STUDY.design(yade_cfg)[0].run_id != out[0].spec.run_id
     one = cut(replace(out[0].spec.config, lammps_ranks=1), tmp_path / "one")
     assert "2 by 1 by 1 MPI processor grid" in (out[0].folder.path / "cutting.log").read_text()
