@@ -429,8 +429,10 @@ ROW_KEYS = ("edge_tensile", "edge_shear", "inner_tensile", "inner_shear", "row_0
             "row_0_shear")
 
 
-def modes_of(outcomes) -> list[str]:
-    return [o.metrics["failure_mode"] for o in outcomes]
+def mode_counts(outcomes) -> dict[str, int]:
+    """Failure mode -> number of runs, in the order of the modes' names (as archived)."""
+    modes = [o.metrics["failure_mode"] for o in outcomes]
+    return {m: modes.count(m) for m in sorted(set(modes))}
 
 
 def _utc_date() -> str:
@@ -502,8 +504,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     table = []
     for r in rows:
         n = r["variant"]
-        modes = ([m for m, c in arch["failure_modes"].items() for _ in range(c)]
-                 if arch and n == ref_name else [o.metrics["failure_mode"] for o in groups[n]])
+        modes = (arch["failure_modes"] if arch and n == ref_name else mode_counts(groups[n]))
         cells = [n, r["runs"], walls[n]]
         for q in QUANTITIES:
             v = r["quantities"][q]
@@ -511,7 +512,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
             cells.append("" if n == ref_name else "not judged (no reference value)"
                          if v["accepted"] is None else
                          f"{100 * v['change']:+.0f} % {'ok' if v['accepted'] else 'out'}")
-        cells += [", ".join(f"{modes.count(m)} {m}" for m in sorted(set(modes))),
+        cells += [", ".join(f"{c} {m}" for m, c in sorted(modes.items())),
                   "reference" if n == ref_name else ("accepted" if r["accepted"] else "refused")]
         table.append(cells)
     header = ["fidelity", "runs", "mean wall (s)"]
@@ -544,8 +545,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
         page.metrics["reference_ensemble"] = ensemble_record(
             ref_name, [o.spec.run_id for o in groups[ref_name]], per_width[ref_name], QUANTITIES,
             engine_wall_s=walls[ref_name], measured=_utc_date(), cpu=cpu_model(),
-            failure_modes={m: modes_of(groups[ref_name]).count(m)
-                           for m in sorted(set(modes_of(groups[ref_name])))},
+            failure_modes=mode_counts(groups[ref_name]),
             source="the report of ch6-fidelity (full precision)")
     page.metrics["fidelity"] = {r["variant"]: dict(r, wall_s=walls[r["variant"]]) for r in rows}
     page.metrics["judged_against"] = ref_name

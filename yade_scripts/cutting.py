@@ -480,12 +480,7 @@ def broken_by_site(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, i
             return "column"
         return "x_face" if ca // nx == cb // nx else "y_face"
 
-    out = {k: {"bonds": 0, "tensile": 0, "shear": 0} for k in SITES}
-    for a, b in initial:
-        out[site(a, b)]["bonds"] += 1
-    for (a, b), mode in broken.items():
-        out[site(a, b)][mode] += 1
-    return out
+    return _tally(initial, broken, site, {k: _counts() for k in SITES})
 
 
 def broken_by_row(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, int], str],
@@ -498,20 +493,29 @@ def broken_by_row(initial: Iterable[tuple[int, int]], broken: dict[tuple[int, in
     So that the rows along a free side face (iy = 0 and ny - 1 of a model with free sides)
     can be told from the inner rows, which stand for the inside of a wide cut."""
     wrapped = {tuple(sorted(p)) for p in wrapped}
-    out = [{"bonds": 0, "tensile": 0, "shear": 0} for _ in range(ny)]
 
     def row(a: int, b: int) -> int | None:
         ra, rb = column_of[a] // nx, column_of[b] // nx
         return ra if ra == rb and (min(a, b), max(a, b)) not in wrapped else None
 
+    return _tally(initial, broken, row, [_counts() for _ in range(ny)])
+
+
+def _counts() -> dict[str, int]:
+    return {"bonds": 0, "tensile": 0, "shear": 0}
+
+
+def _tally(initial, broken, key_of, out):
+    """Count the bonds of ``initial`` and the breaks of ``broken`` (pair -> mode) into
+    ``out[key_of(a, b)]``; a pair whose key is None is counted nowhere."""
     for a, b in initial:
-        r = row(a, b)
-        if r is not None:
-            out[r]["bonds"] += 1
+        k = key_of(a, b)
+        if k is not None:
+            out[k]["bonds"] += 1
     for (a, b), mode in broken.items():
-        r = row(a, b)
-        if r is not None:
-            out[r][mode] += 1
+        k = key_of(a, b)
+        if k is not None:
+            out[k][mode] += 1
     return out
 
 
