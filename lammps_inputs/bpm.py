@@ -297,6 +297,27 @@ def bonded_pairs(spheres: np.ndarray, bonding_range: float, gap_m: float = 0.0) 
     return p[np.lexsort((p[:, 1], p[:, 0]))]
 
 
+def bonded_pairs_across_y(spheres: np.ndarray, bonding_range: float,
+                          period_y_m: float) -> np.ndarray:
+    """Pairs (i < j) bonded across a period ``period_y_m`` in y: d < f (R1 + R2) from one
+    sphere to the other's image one period away (YADE's periodic bonding rule).  A pair bonded
+    directly cannot also be bonded across while the bonding reach is below half the period,
+    which is checked."""
+    x, r = spheres[:, :3], spheres[:, 3]
+    reach = bonding_range * 2.0 * float(r.max())
+    if reach >= 0.5 * period_y_m:
+        raise ValueError(f"bonding reach {reach:.3g} m is not below half the period "
+                         f"{period_y_m:.3g} m: a pair could bond directly and across")
+    shifted = cKDTree(x + np.array([0.0, period_y_m, 0.0]))
+    found = cKDTree(x).query_ball_tree(shifted, reach)
+    p = np.array([(i, j) for i, js in enumerate(found) for j in js], dtype=int).reshape(-1, 2)
+    if p.size == 0:
+        return np.empty((0, 2), dtype=int)
+    d = np.linalg.norm(x[p[:, 0]] - x[p[:, 1]] - np.array([0.0, period_y_m, 0.0]), axis=1)
+    p = np.sort(p[d < bonding_range * (r[p[:, 0]] + r[p[:, 1]])], axis=1)
+    return p[np.lexsort((p[:, 1], p[:, 0]))]
+
+
 def stable_time_step(spheres: np.ndarray, pairs: np.ndarray, coeffs: BondCoefficients,
                      density: float) -> float:
     """min_i sqrt(m_i / sum_j (Kr + Ks)) over the bonded particles: the estimate of
@@ -432,16 +453,18 @@ def _write_coeffs(path: Path, type_table: np.ndarray) -> None:
     path.write_text("\n".join(out) + "\n")
 
 
-def _model_lines(m: MaterialConfig, r0_max: float, bond_every: int, what: str) -> str:
+def _model_lines(m: MaterialConfig, r0_max: float, bond_every: int, what: str,
+                 boundary: str = "m m m") -> str:
     """The deck lines every bonded test shares: units, atom style, neighbours, the data file,
-    bpm/rotational with its coefficients file and the granular contacts of unbonded pairs."""
+    bpm/rotational with its coefficients file and the granular contacts of unbonded pairs.
+    ``boundary``: LAMMPS's boundary styles of x, y, z (shrink-wrapped by default)."""
     skin = 0.2 * m.radius_m
     mu = math.tan(math.radians(m.friction_deg))
     kn = m.young_Pa * m.radius_m
     return f"""# ---- units, particles with orientation, bonds that can break (newton off for bonds)
 units           si
 dimension       3
-boundary        m m m
+boundary        {boundary}
 atom_style      bpm/sphere
 newton          on off
 comm_modify     vel yes cutoff {1.05 * r0_max + 2 * skin:.9g}

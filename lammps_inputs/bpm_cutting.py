@@ -34,8 +34,12 @@ them at once, so the tool's contact is that many times stiffer than YADE's facet
 YADE sweep of ``tool_young_factor`` (x1 against x10) changed no force beyond the packings'
 scatter (``benchmarks/dem_time_step.py``).  The tool's force is the sum of the contact forces
 on its spheres.  Side and end walls (``side_walls``, ``end_wall``) are frictionless
-``fix wall/gran`` planes (:func:`_wall_lines`).  There is no checkpoint (LAMMPS's restart
-files would be the way).
+``fix wall/gran`` planes (:func:`_wall_lines`).  Periodic across y (``periodic_y``, the
+production fidelity of ch6), the box is periodic in y with the period ``ny`` x column width,
+the pairs bonded to an image one period away (:func:`lammps_inputs.bpm.bonded_pairs_across_y`,
+YADE's periodic rule) are interface bonds as in YADE, and the tool's spheres tile the period
+(:func:`tool_spheres` with ``periodic``).  There is no checkpoint (LAMMPS's restart files
+would be the way).
 """
 from __future__ import annotations
 
@@ -47,18 +51,20 @@ import numpy as np
 
 from lammps_inputs.bpm import (BONDS_DUMP, COEFFS, DATA, META, _bond_types, _local_dump,
                                _model_lines, _write_coeffs, _write_data, bond_coefficients,
-                               bonded_pairs, broken_bonds, read_thermo, record_commands,
-                               stable_time_step)
+                               bonded_pairs, bonded_pairs_across_y, broken_bonds, read_thermo,
+                               record_commands, stable_time_step)
 from tbcrun.config import ConfigError
 
 CUT_DECK, CUT_LOG, FINAL_DUMP = "cutting.in", "cutting.log", "final.dump"
 TOOL_RADIUS_FRACTION = 0.5   # tool sphere radius / coating particle radius
 
 
-def tool_spheres(spec, radius_m: float) -> np.ndarray:
+def tool_spheres(spec, radius_m: float, periodic: bool = False) -> np.ndarray:
     """Spheres (rows x, y, z, r) lining the wedge ``spec`` (:class:`geometry.tool.ToolSpec`):
     along the outline of its section (x, z), inset by ``radius_m`` so that their envelope is
-    the wedge's surface, one every ``radius_m``, and across its width the same."""
+    the wedge's surface, one every ``radius_m``, and across its width the same.  ``periodic``:
+    the width is a period, which the spheres tile evenly (no inset at its ends, which the
+    periodicity joins), so the tool has no ends."""
     from geometry.tool import section_outline
 
     poly = section_outline(spec)                       # counter-clockwise in (x, z)
@@ -90,9 +96,13 @@ def tool_spheres(spec, radius_m: float) -> np.ndarray:
         n = max(1, int(math.ceil(np.linalg.norm(b - a) / radius_m)))
         pts += [a + (b - a) * j / n for j in range(n)]
     pts = np.asarray(pts)
-    ny = max(1, int(math.ceil((spec.width_m - 2 * radius_m) / radius_m)))
-    ys = (spec.y_center_m - 0.5 * spec.width_m + radius_m
-          + (spec.width_m - 2 * radius_m) * np.arange(ny + 1) / ny)
+    if periodic:
+        ny = max(1, int(math.ceil(spec.width_m / radius_m)))
+        ys = spec.y_center_m - 0.5 * spec.width_m + spec.width_m * (np.arange(ny) + 0.5) / ny
+    else:
+        ny = max(1, int(math.ceil((spec.width_m - 2 * radius_m) / radius_m)))
+        ys = (spec.y_center_m - 0.5 * spec.width_m + radius_m
+              + (spec.width_m - 2 * radius_m) * np.arange(ny + 1) / ny)
     xz = np.repeat(pts, len(ys), axis=0)
     y = np.tile(ys, len(pts))
     return np.column_stack([xz[:, 0], y, xz[:, 1], np.full(len(y), radius_m)])
@@ -101,10 +111,6 @@ def tool_spheres(spec, radius_m: float) -> np.ndarray:
 def write_cutting(cfg, folder: str | Path) -> dict:
     """Write the cut of ``cfg`` (:class:`yade_scripts.cutting.CuttingConfig`) into ``folder``;
     returns the scene's facts (particles, bonds, tool spheres, dt, steps, sampling)."""
-    if cfg.periodic_y:
-        raise ConfigError("CuttingConfig.periodic_y: the LAMMPS deck has no periodic row yet (its "
-                          "bonds across the period and a tool band tiling it are not written); "
-                          "run the periodic row on YADE, or the walled row here (side_walls)")
     m = cfg.material()
     if m.law != "cohfrict":
         raise ConfigError(f"CuttingConfig.params: the LAMMPS cut needs the calibrated CohFrict "
@@ -116,6 +122,13 @@ def write_cutting(cfg, folder: str | Path) -> dict:
     cid = np.asarray(layer.column_id)
     pairs = bonded_pairs(sph, m.bonding_range)
     cross = cid[pairs[:, 0]] != cid[pairs[:, 1]]
+    period = cfg.ny * cfg.column_width_m if cfg.periodic_y else None
+    if period is not None:
+        # bonds to an image across the period sit on a y face: interface bonds (YADE's rule)
+        _check_period(layer, period)
+        wrapped = bonded_pairs_across_y(sph, m.bonding_range, period)
+        pairs = np.vstack([pairs, wrapped])
+        cross = np.concatenate([cross, np.ones(len(wrapped), bool)])
     if cfg.interface == "none":
         pairs, cross = pairs[~cross], cross[~cross]
     co = bond_coefficients(m, sph[pairs[:, 0], 3], sph[pairs[:, 1], 3])
@@ -127,7 +140,7 @@ def write_cutting(cfg, folder: str | Path) -> dict:
     fixed = sph[:, 2] < cfg.fixed_layer_m
     spec = cfg.tool_spec()
     a = TOOL_RADIUS_FRACTION * cfg.radius_m
-    tool = tool_spheres(spec, a)
+    tool = tool_spheres(spec, a, periodic=period is not None)
     gap = 1.5 * cfg.radius_m
     total = gap + cfg.travel_m
     n_steps = int(math.ceil(total / cfg.speed_m_per_s / dt))
@@ -138,18 +151,22 @@ def write_cutting(cfg, folder: str | Path) -> dict:
     n_steps = -(-n_steps // bond_every) * bond_every
     f = cfg.tool_young_factor
     kn_tool = 4.0 * f * m.young_Pa * cfg.radius_m / (2.0 * f + 1.0)
-    r0_max = float(np.max(np.linalg.norm(sph[pairs[:, 0], :3] - sph[pairs[:, 1], :3], axis=1)))
+    sep = sph[pairs[:, 0], :3] - sph[pairs[:, 1], :3]
+    if period is not None:            # the nearest image, as LAMMPS takes it
+        sep[:, 1] -= period * np.round(sep[:, 1] / period)
+    r0_max = float(np.max(np.linalg.norm(sep, axis=1)))
     facts = {"particles": int(len(sph)), "fixed": int(fixed.sum()), "tool_spheres": int(len(tool)),
              "tool_sphere_radius_m": a, "bonds": int(len(pairs)), "cross_column_bonds": int(cross.sum()),
              "bond_types": int(len(type_table)), "dt_s": dt, "steps": n_steps, "every": every,
              "bond_record_every": bond_every, "first_contact_travel_m": gap,
              "speed_m_per_s": cfg.speed_m_per_s, "tool_kn_N_per_m": kn_tool,
-             "mass_scale": cfg.mass_scale, "density_kg_m3": m.density_kg_m3, "mode": "cutting"}
+             "mass_scale": cfg.mass_scale, "density_kg_m3": m.density_kg_m3, "mode": "cutting",
+             "period_y_m": period, "wrapped_bonds": int(len(wrapped)) if period else 0}
     allsph = np.vstack([sph, tool])
     atype = np.concatenate([1 + fixed.astype(int), np.full(len(tool), 3)])
     mol = np.concatenate([cid + 1, np.zeros(len(tool), int)])
     _write_data(folder / DATA, allsph, pairs, btype, len(type_table), m, atype, mol,
-                box=_cut_box(allsph, spec, total))
+                box=_cut_box(allsph, spec, total, period))
     _write_coeffs(folder / COEFFS, type_table)
     mu_tool = cfg.tool_friction
     walls = _wall_lines(cfg, sph, kn_tool)
@@ -162,7 +179,7 @@ def write_cutting(cfg, folder: str | Path) -> dict:
 
 # ---- MPI: split the box along x and y only (its height is mostly room for chips)
 processors      * * 1
-{_model_lines(m, r0_max, bond_every, 'coating (atom type 1 free, 2 fixed base, 3 tool; molecule = column + 1, 0 the tool)')}# ---- the tool's contacts: linear spring kn = 4 f E R/(2 f + 1) (YADE's facet contact, f =
+{_model_lines(m, r0_max, bond_every, 'coating (atom type 1 free, 2 fixed base, 3 tool; molecule = column + 1, 0 the tool)', 'm p m' if period else 'm m m')}# ---- the tool's contacts: linear spring kn = 4 f E R/(2 f + 1) (YADE's facet contact, f =
 #      {f:g}), Coulomb friction {mu_tool:g}; the tool's own spheres and the base's meet nothing of their own
 pair_coeff      1*2 3 hooke {kn_tool:.9g} 0.0 tangential linear_history {m.stiffness_ratio * kn_tool:.9g} 0.0 {mu_tool:.9g} damping mass_velocity
 neigh_modify    exclude type 3 3 exclude type 2 2
@@ -218,9 +235,11 @@ def _wall_lines(cfg, sph: np.ndarray, kn: float) -> str:
             + "\n".join(lines) + "\n")
 
 
-def _cut_box(sph, spec, travel_m: float) -> tuple[np.ndarray, np.ndarray]:
+def _cut_box(sph, spec, travel_m: float,
+             period_y_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The box of the cut: the layer, the tool over its whole stroke and room above for chips
-    (LAMMPS loses atoms that leave a fixed box, and the deck says ``lost error``)."""
+    (LAMMPS loses atoms that leave a fixed box, and the deck says ``lost error``); periodic
+    across y, the period [0, ``period_y_m``) in y."""
     r = sph[:, 3].max()
     lo = sph[:, :3].min(0) - 2 * r
     hi = sph[:, :3].max(0) + 2 * r
@@ -229,7 +248,20 @@ def _cut_box(sph, spec, travel_m: float) -> tuple[np.ndarray, np.ndarray]:
     lo[1] -= 4 * spec.height_m
     hi[1] += 4 * spec.height_m
     hi[2] += 20 * spec.height_m
+    if period_y_m is not None:
+        lo[1], hi[1] = 0.0, period_y_m
     return lo, hi
+
+
+def _check_period(layer, period_m: float) -> None:
+    """The layer's column boxes tile [0, period) in y (as :func:`yade_scripts.cutting.
+    periodic_cell` requires) and every centre lies inside, as LAMMPS's box needs."""
+    lo, hi = layer.box_min_m[1], layer.box_max_m[1]
+    y = layer.positions_m[:, 1]
+    if abs(lo) > 1e-12 or abs(hi - period_m) > 1e-12 * max(period_m, 1.0) or \
+            y.min() < 0.0 or y.max() >= period_m:
+        raise ConfigError(f"periodic_y: the layer spans y {lo:.3e}..{hi:.3e} m (centres "
+                          f"{y.min():.3e}..{y.max():.3e} m), not the period 0..{period_m:.3e} m")
 
 
 def read_cutting(folder: str | Path) -> dict[str, object]:

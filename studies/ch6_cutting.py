@@ -126,8 +126,8 @@ class CuttingStudyConfig(Config):
     # refused on three: tensile breaks in the columns -30 % (total -19 %) and cutting energy
     # -26 %.  The walled row (side_walls) is refused on seven at the same cost, a periodic row of
     # two on five at 2.2 x: no cheaper model is closer, so this is the production fidelity with
-    # its two deficits stated on the page.  LAMMPS has no periodic row yet: send a run there
-    # with scene.periodic_y=false scene.side_walls=true.
+    # its two deficits stated on the page.  LAMMPS runs it too (scene.engine="lammps": its box
+    # periodic in y, the same bonds across the period, the tool's spheres tiling it).
     scene: CuttingConfig = param(CuttingConfig(ny=1, periodic_y=True, mass_scale=1.0,
                                                interface="weak", interface_factor=0.1))
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",

@@ -38,17 +38,72 @@ def test_tool_spheres_line_the_wedge_one_radius_inside():
     assert max(nearest) <= a * (1.0 + 1e-9)
 
 
-def test_periodic_row_is_refused_on_lammps_by_name(tmp_path):
-    from lammps_inputs.bpm_cutting import write_cutting
-    from tbcrun.config import ConfigError
+def test_periodic_row_deck_bonds_across_its_period(tmp_path):
+    """periodic_y on LAMMPS: the box is periodic in y with the period ny x column width, the
+    bonds are every pair with d < f (R1 + R2) directly or to an image one period away (the
+    brute-force count over the layer, YADE's rule, whose test is in test_cutting.py), the bonds
+    to an image are interface bonds (strengths x interface_factor), and the tool's spheres tile
+    the period at most a radius apart."""
+    from lammps_inputs.bpm import COEFFS, DATA, bond_coefficients
+    from lammps_inputs.bpm_cutting import CUT_DECK, write_cutting
 
-    with pytest.raises(ConfigError, match="periodic_y: the LAMMPS deck has no periodic row"):
-        write_cutting(quick_config(params="tbc", periodic_y=True), tmp_path)
-    assert not list(tmp_path.iterdir())   # nothing written
+    cfg = quick_config(params="tbc", periodic_y=True, interface="weak", interface_factor=0.1)
+    facts = write_cutting(cfg, tmp_path)
+    lay, m = cfg.layer(), cfg.material()
+    p, r = lay.positions_m, lay.radii_m
+    w = cfg.ny * cfg.column_width_m
+    reach = m.bonding_range * (r[:, None] + r[None, :])
+    iu = np.triu_indices(len(p), 1)
+    direct = np.linalg.norm(p[:, None] - p[None, :], axis=2) < reach
+    across = np.zeros_like(direct)
+    for sign in (-1.0, 1.0):
+        across |= np.linalg.norm(p[:, None] - p[None, :] + np.array([0, sign * w, 0]),
+                                 axis=2) < reach
+    expect = {(a, b) for a, b in zip(*iu) if direct[a, b] or across[a, b]}
+    wrapped = {(a, b) for a, b in zip(*iu) if across[a, b]}
+    assert len(wrapped) > 20 and facts["wrapped_bonds"] == len(wrapped)
+    text = (tmp_path / DATA).read_text().splitlines()
+    ylo, yhi = next(ln for ln in text if ln.endswith("ylo yhi")).split()[:2]
+    assert (float(ylo), float(yhi)) == (0.0, pytest.approx(w, rel=1e-12))
+    start = text.index("Bonds") + 2
+    rows = np.array([ln.split() for ln in text[start:] if ln.strip()], dtype=int)
+    got = {tuple(sorted((i - 1, j - 1))) for i, j in rows[:, 2:4]}
+    assert got == expect and len(rows) == len(expect)
+    # strengths: a bond to an image carries the interface factor, as a bond between columns
+    types = {}
+    for ln in (tmp_path / COEFFS).read_text().splitlines():
+        if ln.startswith("bond_coeff"):
+            v = ln.split()
+            types[int(v[1])] = float(v[6])                       # Fcr
+    cid = np.asarray(lay.column_id)
+    for (t, i, j) in rows[:, 1:4][:400]:
+        a, b = i - 1, j - 1
+        full = bond_coefficients(m, r[[a]], r[[b]]).Fcr[0]
+        weak = (a, b) in wrapped or (b, a) in wrapped or cid[a] != cid[b]
+        assert types[t] == pytest.approx(full * (0.1 if weak else 1.0), rel=1e-6)
+    deck = (tmp_path / CUT_DECK).read_text()
+    assert "boundary        m p m" in deck
+    # the tool tiles the period: evenly, at most a radius apart, no sphere outside it
+    from lammps_inputs.bpm_cutting import tool_spheres
+
+    a = TOOL_RADIUS_FRACTION * cfg.radius_m
+    ys = np.unique(np.round(tool_spheres(cfg.tool_spec(), a, periodic=True)[:, 1] / a, 9)) * a
+    gaps = np.diff(np.concatenate([ys, [ys[0] + w]]))
+    assert gaps.max() <= a * (1 + 1e-9) and np.ptp(gaps) < 1e-9 * a
+    assert ys.min() > 0.0 and ys.max() < w
 
 
 @pytest.mark.yade
-def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
+@pytest.mark.parametrize("periodic", [False, True], ids=["free-sides", "periodic-y"])
+def test_lammps_cut_agrees_with_yade_over_packings(tmp_path, periodic):
+    """The free row, and the row periodic across y (ch6's production fidelity).
+
+    Free, every quantity agrees within the band.  Periodic, the first push agrees (peak F_x,
+    removed mass: measured -1 % and +2 % on packings 0, 1, 3, 2026-12-24), and what follows it
+    does not: LAMMPS's mean F_x is +20 %, its work +23 % and its broken bonds +15 %, as between
+    side walls (+97 %, +17 %, +16 %), where the debris cannot leave the row sideways either and
+    stays against a tool whose ridged, 2-4 x stiffer sphere surface holds it.  That difference is
+    asserted as measured (LAMMPS above YADE by at most 40 %), so that a change shows."""
     from lammps_inputs.bpm_cutting import run_cutting
     from yade_scripts.cutting import run
 
@@ -56,7 +111,7 @@ def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
     for seed in (0, 1, 3):
         cfg = quick_config(params="tbc", mass_scale=100.0, travel_m=20e-6, vtk_every_m=0.0,
                            samples_per_m=4e6, packing_seed=seed, interface="weak",
-                           interface_factor=0.1)
+                           interface_factor=0.1, periodic_y=periodic)
         y = run(cfg, tmp_path / f"yade{seed}")
         lmp = run_cutting(cfg, tmp_path / f"lammps{seed}", timeout_s=300)
         # the same scene: bonds, step and the stroke to within one bond-record interval
@@ -74,10 +129,14 @@ def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
                              ("removed", y["chips"]["removed_mass_kg"],
                               lmp["chips"]["removed_mass_kg"])):
             q[name].append((float(vy), float(vl)))
-    for name in ("peak F_x", "mean F_x", "work", "broken", "removed"):
+    after_push = ("mean F_x", "work", "broken")
+    for name in ("peak F_x", "removed") + (() if periodic else after_push):
         vy, vl = np.array(q[name]).T
         band = max(vy.std(ddof=1), 0.10 * abs(vy.mean()))
         assert abs(vl.mean() - vy.mean()) <= band, (name, vy, vl)
+    for name in after_push if periodic else ():
+        vy, vl = np.array(q[name]).T
+        assert 1.0 < vl.mean() / vy.mean() < 1.40, (name, vy, vl)
     # the criteria differ: the sum Fr/Fcr + |Fs|/Fcs breaks more bonds under mixed loading,
     # classed by their larger term; measured -22 to -33 % tensile breaks per packing
     vy, vl = np.array(q["tensile"]).T
@@ -101,7 +160,7 @@ def test_ch6_sends_a_run_to_lammps_on_two_ranks(tmp_path):
 
     data = {"depths_m": [15e-6], "speeds_m_per_s": [2.0], "scatter_packings": [],
             "scene": {"travel_m": 10e-6, "samples_per_m": 4e7, "engine": "lammps",
-                      "lammps_ranks": 2, "periodic_y": False, "side_walls": True}}
+                      "lammps_ranks": 2}}
     cfg = STUDY.config(quick=True, data=data)
     out = run_study(STUDY, cfg, results_root=tmp_path / "r", reports_root=tmp_path / "p",
                     executor="inline", stream=io.StringIO())
@@ -111,9 +170,7 @@ def test_ch6_sends_a_run_to_lammps_on_two_ranks(tmp_path):
     assert m["broken_tensile"] + m["broken_shear"] == m["bonds"] - m["bonds_intact_end"]
     assert (out[0].folder.path / "cutting.in").is_file()
     yade_cfg = STUDY.config(quick=True, data=dict(data, scene={"travel_m": 10e-6,
-                                                               "samples_per_m": 4e7,
-                                                               "periodic_y": False,
-                                                               "side_walls": True}))
+                                                               "samples_per_m": 4e7}))
     assert STUDY.design(yade_cfg)[0].run_id != out[0].spec.run_id
     one = cut(replace(out[0].spec.config, lammps_ranks=1), tmp_path / "one")
     assert "2 by 1 by 1 MPI processor grid" in (out[0].folder.path / "cutting.log").read_text()
