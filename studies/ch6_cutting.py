@@ -124,7 +124,8 @@ class CuttingStudyConfig(Config):
     # archived reference) it gives nine of the twelve quantities within the rule (first peak
     # -3 %, peak F_z, removed mass, chunk share, shear breaks, y faces, steady means), and is
     # refused on three: tensile breaks in the columns -30 % (total -19 %) and cutting energy
-    # -26 %.  The walled row (side_walls) is refused on seven at the same cost, a periodic row of
+    # -26 %, most of which the full model's free side faces make (its six rows periodic across
+    # y break 17-23 % fewer in tension in the first push: benchmarks/dem_first_push.py).  The walled row (side_walls) is refused on seven at the same cost, a periodic row of
     # two on five at 2.2 x: no cheaper model is closer, so this is the production fidelity with
     # its two deficits stated on the page.  LAMMPS runs it too (scene.engine="lammps": its box
     # periodic in y, the same bonds across the period, the tool's spheres tiling it).
@@ -277,8 +278,12 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                   "ch6-fidelity (3 packings, 100 µm past contact): it gives the full model's first "
                   "peak (-3 %), peak F_z, removed mass, chunk share, failure mode, total shear "
                   "breaks (-6 %), y-face breaks and steady-window means, but 30 % fewer tensile "
-                  "breaks in the columns and 26 % less cutting energy: the same row of particles "
-                  "breaks fewer bonds in tension when its neighbours are its own images.")
+                  "breaks in the columns and 26 % less cutting energy.  Most of that is made in "
+                  "the first push and by the full model's free side faces: its own six rows made "
+                  "periodic across y break 17-23 % fewer bonds in tension by 3 µm past contact, "
+                  "and the periodic row within 7 % of them (benchmarks/dem_first_push.py, 2 "
+                  "packings).  Read the tensile breaks and the energy below as those of the "
+                  "inside of a wide cut, not of a 300 µm block cut across its whole width.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

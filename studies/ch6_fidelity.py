@@ -13,7 +13,8 @@ past first contact) at several fidelities, each a legitimate reduction of the fu
   +y face is bonded to its own -y face's image by interface bonds, as the rows of the
   full model are bonded to each other, and the tool is a band of strips a quarter column
   wide (YADE's periodic collider refuses a body longer than half the period);
-* ``rowN-periodic``  N columns across y, periodic;
+* ``rowN-periodic``  N columns across y, periodic (``row6-periodic``: the full model less its
+  two free side faces, the inside of a wide cut);
 * ``slab-walls-massN``  the walled row with density scaling by N (time step x sqrt N;
   inertia of the chips x N);
 * ``rowN-walls``  N columns across y between the same walls (N = 2, 3): the row has the
@@ -169,6 +170,37 @@ as short as the bounded rows' (the reference's 0.069 ± 0.014).  Every model of 
 measured so far, free, walled or periodic, breaks 20-30 % fewer bonds in tension in its columns
 and takes 25-28 % less energy per width than the 8 x 6 block; what in the six rows together
 loads the columns in tension is not found yet.
+
+Where the deficit is made, and by what (``benchmarks/dem_first_push.py``, 2026-12-24, AVX2-only
+AMD EPYC, ``benchmarks/results/dem_first_push-20261224T142605Z.json``): tensile breaks per
+unit width (1e7 /m) at 1, 2 and 3 µm past first contact (the first peak lies at 1 µm):
+
+===============================================  ==================  ==================
+variant                                          packing 0           packing 1
+===============================================  ==================  ==================
+full 8 x 6 model (free side faces)               3.22, 4.73, 5.01    3.15, 5.68, 6.40
+its six rows periodic across y (row6-periodic)   2.94, 4.03, 4.17    2.80, 4.67, 4.93
+periodic slab, dt 1.2 sqrt(m/Σk)                 2.86, 3.74, --      2.36, 4.76, 5.27
+periodic slab, dt 1.145 (the full model's step)  3.01, 3.95, --
+periodic slab, dt 0.6                            2.84, 3.89, --
+===============================================  ==================  ==================
+
+(Packing 0's full model from the record of its ch6-fidelity run's checkpoint; the slab's runs
+on packing 0 went 10 µm past contact and were read at 1, 2, 5 and 10 µm.)  Most of the deficit
+is made in the first push: by 2 µm the full model has broken 74 % of its tensile total on
+packing 0 and the periodic slab 61 % of its.  The time step is not the cause: halving it moves
+the slab's count at 2 µm by +4 %, the 5 % smaller step of the full model by +6 %, the scatter of
+a perturbed run (the sampled first peak, a spiky force, moves by +3 % and +5 % with them).  The
+six rows are not the cause: the full model's own particles at its own step, made periodic
+across y, break 17 % (packing 0) and 23 % (packing 1) fewer bonds in tension by 3 µm, and the
+periodic slab breaks within -7 % to +7 % of them (+2 % on packing 1 at 2 µm).  What the
+reductions lack is the full model's two free side faces: a block 300 µm wide with free sides
+breaks more in its first push, in its inner rows too (a single free row does not: the free slab
+breaks 5 % more than the periodic one).  So the reference is a narrow block cut across its
+whole width, and a periodic row is the inside of a wide cut, where there are no side faces.
+The next measurement: the reductions judged over the whole stroke against the six rows
+periodic across y (``row6-periodic``, 3 packings, a full model's cost each: 2.5 h a run on
+this CPU).
 """
 from __future__ import annotations
 
@@ -183,7 +215,8 @@ from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
 FIDELITIES = ("reference", "slab", "slab-walls", "slab-walls-mass10", "slab-walls-mass100",
-              "row2-walls", "row3-walls", "slab-periodic", "row2-periodic", "short", "coarse")
+              "row2-walls", "row3-walls", "slab-periodic", "row2-periodic", "row6-periodic", "short",
+              "coarse")
 
 
 @dataclass(frozen=True)
