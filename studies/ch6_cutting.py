@@ -62,41 +62,44 @@ leave the shattering layer at up to 370 m/s at the same physical time whether dt
 0.6 sqrt(m/Σk), so the blow-up guard judges a fast particle by the energy the tool has put
 in (:func:`yade_scripts.cutting.check_energy`), not by the tool speed.
 
-The production matrix, measured 2026-12-24 (2-core AMD EPYC, Zen 5; the walled slab of 8 columns,
-3,056-3,097 particles, calibrated material, lateral bonds at 0.1, 200 µm past contact,
-dt = 1.2 sqrt(m/Σk), packing 0, and packings 1 and 3 at 25 µm / 2 m/s; `benchmarks/study_times.py
-ch6 --full --keep`, 7 runs, 1,840 s wall on 2 workers, the first 5 min beside one other job):
+The production matrix, measured 2026-12-24 (2-core AVX2-only AMD EPYC, family 25 model 1; the
+row of 8 columns periodic across y, 3,056-3,078 particles, calibrated material, lateral bonds at
+0.1, 200 µm past contact, dt = 1.2 sqrt(m/Σk), packing 0, and packings 1 and 3 at 25 µm / 2 m/s;
+`benchmarks/study_times.py ch6 --full --keep`, 7 runs, 8,301 s wall on 2 workers, beside
+other jobs for most of it: the 3 h goal is met; study_times-20261224T151903Z.json):
 
-======================  ============  ============  ============  ============  ============
-per 50 µm slab          5 µm, 2 m/s   25 µm, 2 m/s  75 µm, 2 m/s  25 µm, 4 m/s  25 µm, 8 m/s
-======================  ============  ============  ============  ============  ============
-first peak F_x (N)      0.437         0.625 ± 0.055 0.868         0.807         1.178
-Liu F_x (N)             0.066         0.330         0.989         0.330         0.330
-cutting energy (µJ)     1.84          3.05 ± 1.18   2.54          3.52          7.44
-tensile breaks          1,653         2,762 ± 972   2,846         4,575         6,735
-shear breaks            2,287         2,835 ± 390   3,071         3,187         3,315
-chips                   52            59 ± 52       22            65            59
-failure mode            brittle       3 brittle     brittle       brittle       brittle
-engine wall (s)         721           546-715       577           273           137
-======================  ============  ============  ============  ============  ============
+======================  ===========  =============  ============  ============  ============
+per 50 µm row           5 µm, 2 m/s  25 µm, 2 m/s   75 µm, 2 m/s  25 µm, 4 m/s  25 µm, 8 m/s
+======================  ===========  =============  ============  ============  ============
+first peak F_x (N)      0.482        0.647 ± 0.035  0.936         0.837         1.213
+Liu F_x (N)             0.066        0.330          0.989         0.330         0.330
+cutting energy (µJ)     1.59         2.62 ± 0.45    4.61          2.83          7.10
+tensile breaks          2,363        3,288 ± 236    3,662         4,143         6,627
+shear breaks            3,401        4,033 ± 161    4,978         4,534         4,943
+ of them on y faces     843 / 1,287  722 / 1,392    439 / 1,526   520 / 1,504   479 / 1,656
+chips                   13           83 ± 58        210           19            83
+removed mass (1e-9 kg)  9.12         9.07 ± 0.12    7.81          7.69          9.08
+chunk mass share        0.999        0.969 ± 0.023  0.914         0.999         0.979
+failure mode            brittle      3 brittle      brittle       brittle       brittle
+engine wall (s)         2,616        2,486-3,178    2,629         2,058         550
+======================  ===========  =============  ============  ============  ============
 
 (25 µm at 2 m/s: mean ± sd over packings 0, 1, 3.)  At every point the first push takes the
-layer off its base (7.9-9.2e-9 kg removed per slab, 97-100 % of it in chunks, the largest
-327-374 particles: about one column, ~385), so the first peak is the cutting force of this
-scene, and the steady-window mean F_x (0 to 1e-3 N) is the debris left in the tool's path;
-its dominant period (2-43 µs) is that of debris contacts, not of the columns (column width /
-speed 25, 12.5, 6.25 µs; none at all where F_x is 0 throughout the window).  The
-first peak grows with depth less than Liu's force (x 2.0 from 5 to 75 µm, Liu x 15: at 5 µm the
-tool pushes the layer off through its top 5 µm, 6.6 x Liu; at 75 µm 0.88 x Liu), and with
-speed far beyond the scatter (+29 % at 4 m/s, +88 % at 8 m/s against the 2 m/s mean, 3.3 and
-10 sd), as the layer's inertia would make it (not separated here from the bonds' rate of
-loading).  Tensile breaks grow with speed too (+66 %, +144 %; 1.9 and 4.1 sd), the tensile share
-0.46 -> 0.59 -> 0.67.  All depths, 7-107 x the Griffith d_c = 0.70 µm, are brittle by the
-rule, which supports the fracture map's brittle bound (2 d_c) and cannot test its ductile or
-mixed bounds: no depth of the SPEC matrix lies below 2 d_c.  The slab's limits (ch6-fidelity):
-in the columns and on the x faces its shear breaks are the full model's (+0 %), its tensile
-breaks 25 % fewer and its cutting energy 25 % lower; the full model's y faces add 37 bonds per
-µm of width, 99.6 % of them broken.
+layer off its base in chunks (91-100 % of the removed mass), so the first peak is the cutting
+force of this scene, and the steady-window mean F_x (0 to 3 mN) is the debris left in the tool's
+path; its dominant period (5-47 µs) is that of debris contacts, not of the columns (column width /
+speed 25, 12.5, 6.25 µs).  The first peak grows with depth far less than Liu's force (x 1.9 from
+5 to 75 µm, Liu x 15: 7.3 x Liu at 5 µm, 0.95 x at 75 µm), and with speed far beyond the scatter
+(+29 % at 4 m/s, +87 % at 8 m/s against the 2 m/s mean, 5 and 16 sd), as the layer's inertia
+would make it; tensile breaks grow with speed too (+26 %, +102 %; 3.6 and 14 sd).  All depths,
+7-107 x the Griffith d_c = 0.70 µm, are brittle by the rule, which supports the fracture map's
+brittle bound (2 d_c) and cannot test its ductile or mixed bounds: no depth of the SPEC matrix
+lies below 2 d_c.  Against the walled row of the earlier matrix (Zen 5 EPYC, the same points):
+the same first peak at 25 µm (0.625 ± 0.055 N there), a scatter of the tensile breaks a quarter
+of the walls' (236 against 972), and the y faces' shear breaks on top (the walls have none).
+What this row leaves out (ch6-fidelity): against the full 8 x 6 block it gives 30 % fewer
+tensile breaks in the columns and 26 % less cutting energy, most of which the block's free side
+faces make, so the figures here are those of the inside of a wide cut.
 
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
