@@ -97,12 +97,13 @@ def main() -> None:
         return
     before = machine_state_before()
     if a.collect is None:
-        from studies.ch6_fidelity import FIDELITIES
+        from studies.ch6_fidelity import FIDELITIES, FidelityConfig, variant
 
-        bad = [v for v in a.variants if v not in FIDELITIES and not (
-            v.startswith("row") and v.endswith(("-walls", "-periodic")))]
-        if bad:
-            ap.error(f"unknown variants {bad}; known: {', '.join(FIDELITIES)}, rowN-periodic")
+        for v in a.variants:   # the variants the study itself builds, nothing else
+            try:
+                variant(FidelityConfig().reference, v)
+            except ValueError:
+                ap.error(f"unknown variant {v!r}; known: {', '.join(FIDELITIES)}, rowN-periodic")
         a.work.mkdir(parents=True, exist_ok=True)
         points = [(v, s, f) for s in a.seeds for v in a.variants for f in a.dt]
         for k, (v, s, f) in enumerate(points, 1):

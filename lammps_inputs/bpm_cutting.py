@@ -122,10 +122,9 @@ def write_cutting(cfg, folder: str | Path) -> dict:
     cid = np.asarray(layer.column_id)
     pairs = bonded_pairs(sph, m.bonding_range)
     cross = cid[pairs[:, 0]] != cid[pairs[:, 1]]
-    period = cfg.ny * cfg.column_width_m if cfg.periodic_y else None
+    period = _period(cfg, layer) if cfg.periodic_y else None
     if period is not None:
         # bonds to an image across the period sit on a y face: interface bonds (YADE's rule)
-        _check_period(layer, period)
         wrapped = bonded_pairs_across_y(sph, m.bonding_range, period)
         pairs = np.vstack([pairs, wrapped])
         cross = np.concatenate([cross, np.ones(len(wrapped), bool)])
@@ -253,15 +252,17 @@ def _cut_box(sph, spec, travel_m: float,
     return lo, hi
 
 
-def _check_period(layer, period_m: float) -> None:
-    """The layer's column boxes tile [0, period) in y (as :func:`yade_scripts.cutting.
-    periodic_cell` requires) and every centre lies inside, as LAMMPS's box needs."""
-    lo, hi = layer.box_min_m[1], layer.box_max_m[1]
+def _period(cfg, layer) -> float:
+    """The period across y (:func:`yade_scripts.cutting.period_y_of`, the check YADE's cell
+    makes), and every centre inside [0, period), as LAMMPS's box needs."""
+    from yade_scripts.cutting import period_y_of
+
+    period = period_y_of(cfg, layer)
     y = layer.positions_m[:, 1]
-    if abs(lo) > 1e-12 or abs(hi - period_m) > 1e-12 * max(period_m, 1.0) or \
-            y.min() < 0.0 or y.max() >= period_m:
-        raise ConfigError(f"periodic_y: the layer spans y {lo:.3e}..{hi:.3e} m (centres "
-                          f"{y.min():.3e}..{y.max():.3e} m), not the period 0..{period_m:.3e} m")
+    if y.min() < 0.0 or y.max() >= period:
+        raise ConfigError(f"periodic_y: particle centres span y {y.min():.3e}..{y.max():.3e} m, "
+                          f"not inside the period [0, {period:.3e}) m of LAMMPS's box")
+    return period
 
 
 def read_cutting(folder: str | Path) -> dict[str, object]:

@@ -20,3 +20,24 @@ def sph_serial():
 
     with sph_ext.num_threads(1):
         yield
+
+
+@pytest.fixture
+def brute_force_bonds():
+    """The bonding rule by brute force, the independent reference of the periodic scenes'
+    bonds: ``f(positions, radii, f, period_y)`` -> (direct, across), the sets of pairs
+    (i < j) with d < f (R1 + R2) directly and to an image one period away in y."""
+    import numpy as np
+
+    def pairs(p, r, f, period_y):
+        reach = f * (r[:, None] + r[None, :])
+        iu = np.triu_indices(len(p), 1)
+        direct = np.linalg.norm(p[:, None] - p[None, :], axis=2) < reach
+        across = np.zeros_like(direct)
+        for sign in (-1.0, 1.0):
+            across |= np.linalg.norm(p[:, None] - p[None, :] + np.array([0, sign * period_y, 0]),
+                                     axis=2) < reach
+        return ({(a, b) for a, b in zip(*iu) if direct[a, b]},
+                {(a, b) for a, b in zip(*iu) if across[a, b]})
+
+    return pairs

@@ -143,7 +143,7 @@ def test_periodic_row_refuses_walls_and_wraps_its_y_faces():
 
 
 @pytest.mark.yade
-def test_periodic_row_bonds_exactly_the_pairs_across_its_period(tmp_path):
+def test_periodic_row_bonds_exactly_the_pairs_across_its_period(tmp_path, brute_force_bonds):
     """periodic_y: YADE's periodic collider bonds every pair with d < f (R1 + R2), counting the
     images one period W away in y, and no other; a bond to an image is an interface bond on a y
     face.  The reference is the brute-force count over the layer's positions."""
@@ -154,20 +154,13 @@ def test_periodic_row_bonds_exactly_the_pairs_across_its_period(tmp_path):
     scene = build(cfg, tmp_path)
     lay, ids = scene["layer"], scene["ids"]
     f = scene["material"].bonding_range
-    p, r = lay.positions_m, lay.radii_m
-    reach = f * (r[:, None] + r[None, :])
-    iu = np.triu_indices(len(p), 1)
-    direct = np.linalg.norm(p[:, None] - p[None, :], axis=2) < reach
     w = cfg.ny * cfg.column_width_m
-    across = np.zeros_like(direct)
-    for sign in (-1.0, 1.0):
-        across |= np.linalg.norm(p[:, None] - p[None, :] + np.array([0, sign * w, 0]),
-                                 axis=2) < reach
-    expect_wrapped = {(ids[a], ids[b]) for a, b in zip(*iu) if across[a, b]}
+    direct, across = brute_force_bonds(lay.positions_m, lay.radii_m, f, w)
+    expect_wrapped = {(ids[a], ids[b]) for a, b in across}
     assert len(expect_wrapped) > 20
     assert scene["wrapped_pairs"] == expect_wrapped
     bonds = bm.bond_pairs()
-    assert len(bonds) == int(direct[iu].sum()) + len(expect_wrapped)
+    assert len(bonds) == len(direct) + len(expect_wrapped)
     assert scene["cross_column_pairs"] == scene["interface_changed"]
     # the tool: strips of a quarter column tiling the period exactly
     from yade import O

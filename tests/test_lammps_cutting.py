@@ -38,7 +38,7 @@ def test_tool_spheres_line_the_wedge_one_radius_inside():
     assert max(nearest) <= a * (1.0 + 1e-9)
 
 
-def test_periodic_row_deck_bonds_across_its_period(tmp_path):
+def test_periodic_row_deck_bonds_across_its_period(tmp_path, brute_force_bonds):
     """periodic_y on LAMMPS: the box is periodic in y with the period ny x column width, the
     bonds are every pair with d < f (R1 + R2) directly or to an image one period away (the
     brute-force count over the layer, YADE's rule, whose test is in test_cutting.py), the bonds
@@ -50,17 +50,10 @@ def test_periodic_row_deck_bonds_across_its_period(tmp_path):
     cfg = quick_config(params="tbc", periodic_y=True, interface="weak", interface_factor=0.1)
     facts = write_cutting(cfg, tmp_path)
     lay, m = cfg.layer(), cfg.material()
-    p, r = lay.positions_m, lay.radii_m
+    r = lay.radii_m
     w = cfg.ny * cfg.column_width_m
-    reach = m.bonding_range * (r[:, None] + r[None, :])
-    iu = np.triu_indices(len(p), 1)
-    direct = np.linalg.norm(p[:, None] - p[None, :], axis=2) < reach
-    across = np.zeros_like(direct)
-    for sign in (-1.0, 1.0):
-        across |= np.linalg.norm(p[:, None] - p[None, :] + np.array([0, sign * w, 0]),
-                                 axis=2) < reach
-    expect = {(a, b) for a, b in zip(*iu) if direct[a, b] or across[a, b]}
-    wrapped = {(a, b) for a, b in zip(*iu) if across[a, b]}
+    direct, wrapped = brute_force_bonds(lay.positions_m, r, m.bonding_range, w)
+    expect = direct | wrapped
     assert len(wrapped) > 20 and facts["wrapped_bonds"] == len(wrapped)
     text = (tmp_path / DATA).read_text().splitlines()
     ylo, yhi = next(ln for ln in text if ln.endswith("ylo yhi")).split()[:2]

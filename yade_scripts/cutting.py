@@ -328,13 +328,21 @@ def periodic_cell(cfg: CuttingConfig, layer) -> None:
     """
     from yade import O
 
+    period = period_y_of(cfg, layer)
+    O.periodic = True
+    O.cell.setBox(PERIODIC_FAR_M, period, PERIODIC_FAR_M)
+
+
+def period_y_of(cfg: CuttingConfig, layer) -> float:
+    """The period across y of a row periodic across y, ``ny`` x column width [m], checked
+    against ``layer``: its column boxes must tile [0, period] in y (YADE's cell and LAMMPS's
+    box, :mod:`lammps_inputs.bpm_cutting`, are that interval)."""
     period = cfg.ny * cfg.column_width_m
     lo, hi = layer.box_min_m, layer.box_max_m
     if abs(lo[1]) > 1e-12 or abs(hi[1] - period) > 1e-12 * max(period, 1.0):
         raise ConfigError(f"periodic_y: the layer spans y {lo[1]:.3e}..{hi[1]:.3e} m, not the "
                           f"period 0..{period:.3e} m")
-    O.periodic = True
-    O.cell.setBox(PERIODIC_FAR_M, period, PERIODIC_FAR_M)
+    return period
 
 
 def build(cfg: CuttingConfig, workdir: str | Path) -> dict[str, object]:
