@@ -118,22 +118,20 @@ from tbcrun.config import replace
 from yade_scripts.cutting import CuttingConfig
 
 
+# The production fidelity: one row of 8 columns periodic across y (its +y face bonded to its
+# own -y face's image by the interface bonds, as the full model's rows are bonded to each other),
+# the calibrated material, no density scaling, the measured step (DT_SAFETY_MAX).  Why this
+# reduction, and what it leaves out against the full 8 x 6 model: the module docstring and
+# studies/ch6_fidelity.py, which hold the measured verdicts.  LAMMPS runs it too
+# (engine="lammps": its box periodic in y, the same bonds across the period, the tool's spheres
+# tiling it); the crosscheck study compares the two engines on it.
+PRODUCTION_SCENE = CuttingConfig(ny=1, periodic_y=True, mass_scale=1.0, interface="weak",
+                                 interface_factor=0.1)
+
+
 @dataclass(frozen=True)
 class CuttingStudyConfig(Config):
-    # The production fidelity: one row of 8 columns periodic across y (its +y face bonded to
-    # its own -y face's image by the interface bonds, as the full model's rows are bonded to
-    # each other), the calibrated material, no density scaling, the measured step
-    # (DT_SAFETY_MAX).  Against the full 8 x 6 model (ch6-fidelity, 3 packings each, the
-    # archived reference) it gives nine of the twelve quantities within the rule (first peak
-    # -3 %, peak F_z, removed mass, chunk share, shear breaks, y faces, steady means), and is
-    # refused on three: tensile breaks in the columns -30 % (total -19 %) and cutting energy
-    # -26 %, most of which the full model's free side faces make (its six rows periodic across
-    # y break 17-23 % fewer in tension in the first push: benchmarks/dem_first_push.py).  The walled row (side_walls) is refused on seven at the same cost, a periodic row of
-    # two on five at 2.2 x: no cheaper model is closer, so this is the production fidelity with
-    # its two deficits stated on the page.  LAMMPS runs it too (scene.engine="lammps": its box
-    # periodic in y, the same bonds across the period, the tool's spheres tiling it).
-    scene: CuttingConfig = param(CuttingConfig(ny=1, periodic_y=True, mass_scale=1.0,
-                                               interface="weak", interface_factor=0.1))
+    scene: CuttingConfig = param(PRODUCTION_SCENE)
     depths_m: tuple[float, ...] = param((5e-6, 25e-6, 75e-6), unit="m",
                                         doc="depths of the depth series", gt=0.0)
     depth_series_speed_m_per_s: float = param(2.0, unit="m/s", doc="speed of the depth series",
@@ -277,16 +275,10 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                   "broken-bond totals and the mean forces below with that in mind.")
     if scene.ny == 1 and scene.periodic_y and scene.nx >= 8 and scene.mass_scale == 1.0:
         page.note("Reduced model: one row of columns periodic across y (its y faces bonded to "
-                  "their images by the interface bonds), judged by the packing ensembles of "
-                  "ch6-fidelity (3 packings, 100 µm past contact): it gives the full model's first "
-                  "peak (-3 %), peak F_z, removed mass, chunk share, failure mode, total shear "
-                  "breaks (-6 %), y-face breaks and steady-window means, but 30 % fewer tensile "
-                  "breaks in the columns and 26 % less cutting energy.  Most of that is made in "
-                  "the first push and by the full model's free side faces: its own six rows made "
-                  "periodic across y break 17-23 % fewer bonds in tension by 3 µm past contact, "
-                  "and the periodic row within 7 % of them (benchmarks/dem_first_push.py, 2 "
-                  "packings).  Read the tensile breaks and the energy below as those of the "
-                  "inside of a wide cut, not of a 300 µm block cut across its whole width.")
+                  "their images by the interface bonds), the production fidelity, judged against "
+                  "the full 8 x 6 model by the packing ensembles of ch6-fidelity (see its page): "
+                  "what it gives and what it leaves out is under 'What this row leaves out' "
+                  "above.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

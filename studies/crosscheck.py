@@ -11,22 +11,22 @@ LIGGGHTS decks are generated from the YADE scenes' configurations; the
 contact-convention differences between the engines and how they are matched
 are documented in ``yade_scripts/tool_push.py``.
 (c) The bonded cut in YADE and LAMMPS bpm/rotational: the cutting scene of the production
-fidelity (the walled slab of ``make ch6``, over a shortened stroke; its quick size for the
-demo and tests) on the same packings, the same bonds, tool geometry, speed and step, the
-calibrated material mapped onto bpm/rotational (``lammps_inputs/bpm_cutting.py``).  Mean and
-peak F_x, the work, the broken bonds (tensile, shear) and the removed mass are compared as
-ensembles over the packings by the cutting issue's rule (the YADE runs' sd or 10 % of their
-mean); the chip size distributions side by side.  Measured on the quick scene without walls
-(2026-12-24, AMD EPYC, packings 0, 1, 3): peak F_x -7 %, mean F_x +2 %, work +5 %, broken
-bonds +7.5 %, removed mass +3 % on LAMMPS, all inside the band; tensile breaks -28 %, since
-bpm/rotational breaks on the sum Fr/Fcr + |Fs|/Fcs (more bonds fail under mixed loading,
-classed by their larger term); 31 % more chips, the same removed mass in smaller pieces.
-Between the side walls of the production slab (quick size, same packings) the peak F_x
-(-8 %) and the removed mass (+6 %) still agree, but LAMMPS's mean F_x is +97 %, its work
-+17 % and its broken bonds +16 %.  The walls make the difference (without them the engines
-agree); one way in which they differ is their height (YADE's facets reach twice the layer's
-height, LAMMPS's planes are unbounded, so debris thrown up stays in the slice), the first
-thing to check.  Not yet resolved.
+fidelity (``studies.ch6_cutting.PRODUCTION_SCENE``, the row periodic across y, over a stroke
+shortened to 50 µm; its quick size for the demo and tests) on the same packings, the same
+bonds, tool geometry, speed and step, the calibrated material mapped onto bpm/rotational
+(``lammps_inputs/bpm_cutting.py``).  Mean and peak F_x, the work, the broken bonds (tensile,
+shear) and the removed mass are compared as ensembles over the packings by the cutting issue's
+rule (the YADE runs' sd or 10 % of their mean); the chip size distributions side by side.
+Measured on the quick scene (2026-12-24, AMD EPYC, packings 0, 1, 3), periodic: peak F_x -1 %
+and removed mass +3 % on LAMMPS agree, its work +23 %, broken bonds +15 % and steady-window
+mean F_x (past a quarter of the stroke: the debris) x 2.2 do not; with free side faces everything agrees (peak F_x -7 %, mean F_x +2 %, work +5 %,
+broken bonds +7.5 %, removed mass +3 %); between side walls the first push agrees again
+(-8 %, +6 %) and the steady mean F_x is +97 %, work +17 %, broken bonds +16 %.  So the engines part after
+the first push wherever the debris cannot leave the row sideways: it stays against LAMMPS's
+tool, a rigid set of spheres lining the wedge (ridged, 2-4 x stiffer in contact than YADE's
+facets), which a reading of the runs, not a measurement, makes the cause.  Tensile breaks are
+22-33 % fewer on LAMMPS everywhere, since bpm/rotational breaks on the sum Fr/Fcr + |Fs|/Fcs
+(more bonds fail under mixed loading, classed by their larger term).
 """
 from __future__ import annotations
 
@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from studies.ch6_cutting import PRODUCTION_SCENE
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
 from yade_scripts.hertz_impact import HertzImpactConfig
@@ -72,13 +73,16 @@ class CrosscheckConfig(Config):
                                        doc="travel over which the first contact is compared",
                                        gt=0.0)
     # (c) the bonded cut: ch6's production fidelity over a shortened stroke
-    cut: CuttingConfig = param(CuttingConfig(ny=1, side_walls=True, interface="weak",
-                                             interface_factor=0.1, travel_m=50e-6,
-                                             vtk_every_m=0.0))
+    cut: CuttingConfig = param(replace(PRODUCTION_SCENE, travel_m=50e-6, vtk_every_m=0.0))
     cut_seeds: tuple[int, ...] = param((0, 1, 3), doc="packing seeds of the bonded cut in both "
                                        "engines (seed 2 does not pack at 0.55)", ge=0)
     cut_tolerance: float = param(0.10, doc="accepted change of a mean, where the YADE runs' "
                                  "scatter is smaller", ge=0.0, lt=1.0)
+
+
+def _boundary(sc: CuttingConfig) -> str:
+    return (", periodic across y" if sc.periodic_y else
+            ", between side walls" if sc.side_walls else ", free side faces")
 
 
 def design(cfg: CrosscheckConfig) -> list[RunSpec]:
@@ -322,7 +326,7 @@ def _cut_section(cfg: CrosscheckConfig, by: dict, page) -> None:
     sc = cfg.cut
     page.table(f"The cut on {len(seeds)} packings ({sc.nx} x {sc.ny} columns, "
                f"{sc.height_m * 1e6:g} µm, {sc.depth_m * 1e6:g} µm deep at {sc.speed_m_per_s:g} m/s, "
-               f"{sc.travel_m * 1e6:g} µm past contact{', between side walls' if sc.side_walls else ''}"
+               f"{sc.travel_m * 1e6:g} µm past contact{_boundary(sc)}"
                f", density x{sc.mass_scale:g}), mean ± sd; 'agrees': LAMMPS's mean within max(sd "
                f"of YADE's runs, {100 * cfg.cut_tolerance:g} % of their mean)",
                ["quantity", "YADE", "LAMMPS bpm", "change", "verdict"], table,

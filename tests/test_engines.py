@@ -106,13 +106,26 @@ def test_crosscheck_quick_tool_push_agrees(tmp_path):
         assert by[name].metrics["sim_restitution"] == pytest.approx(cfg.damped_restitution,
                                                                    abs=2e-3)
     assert "push_force.png" in (tmp_path / "p" / "crosscheck" / "index.html").read_text()
-    # (c) the bonded cut on YADE and LAMMPS over 3 packings, the walled quick slab: measured
-    # peak F_x -8 %, removed mass +6 % (inside the band); mean F_x +97 %, work +17 %, broken
-    # bonds +16 % (outside it, reported on the page: studies/crosscheck.py)
+    # (c) the bonded cut on YADE and LAMMPS over 3 packings, on ch6's production scene (the row
+    # periodic across y) at its quick size.  The first push agrees (measured 2026-12-24 on
+    # packings 0, 1, 3: peak F_x -1 %, removed mass +3 %); what follows it does not: LAMMPS's
+    # work is +23 %, its broken bonds +15 % and its steady-window mean F_x (the debris against
+    # the tool past a quarter of the stroke) x 2.2, as between side walls (x 2.0, +17 %, +16 %),
+    # where the debris cannot leave the row sideways either and stays against a tool whose
+    # ridged, 2-4 x stiffer sphere surface holds it.  Asserted as measured, so that a change
+    # shows; the free row, where every quantity agrees, is tests/test_lammps_cutting.py's.
     import json
 
+    assert cfg.cut.periodic_y and cfg.cut.ny == 1
     cut = json.loads((tmp_path / "p" / "crosscheck" / "metrics.json").read_text())["cut"]
-    lmp = next(r for r in cut["rows"] if r["variant"] == "lammps")["quantities"]
+    rows = {r["variant"]: r["quantities"] for r in cut["rows"]}
+    lmp, yd = rows["lammps"], rows["yade"]
     assert lmp["peak F_x (N)"]["accepted"] and lmp["removed mass (kg)"]["accepted"]
-    assert lmp["tensile breaks"]["change"] < 0      # the summed criterion: fewer in tension
+    ratio = {k: lmp[k]["mean"] / yd[k]["mean"] for k in lmp}
+    for name in ("work ∫F_x dx (J)", "broken bonds"):
+        assert 1.0 < ratio[name] < 1.40, (name, lmp[name], yd[name])
+    assert 1.5 < ratio["mean F_x (N)"] < 3.0, ratio
+    # the criteria differ: the sum Fr/Fcr + |Fs|/Fcs breaks more bonds under mixed loading,
+    # classed by their larger term; measured -22 to -33 % tensile breaks per packing
+    assert 0.55 < ratio["tensile breaks"] < 0.90, ratio
     assert "cut_engines.png" in (tmp_path / "p" / "crosscheck" / "index.html").read_text()

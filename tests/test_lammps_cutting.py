@@ -87,16 +87,10 @@ def test_periodic_row_deck_bonds_across_its_period(tmp_path, brute_force_bonds):
 
 
 @pytest.mark.yade
-@pytest.mark.parametrize("periodic", [False, True], ids=["free-sides", "periodic-y"])
-def test_lammps_cut_agrees_with_yade_over_packings(tmp_path, periodic):
-    """The free row, and the row periodic across y (ch6's production fidelity).
-
-    Free, every quantity agrees within the band.  Periodic, the first push agrees (peak F_x,
-    removed mass: measured -1 % and +2 % on packings 0, 1, 3, 2026-12-24), and what follows it
-    does not: LAMMPS's mean F_x is +20 %, its work +23 % and its broken bonds +15 %, as between
-    side walls (+97 %, +17 %, +16 %), where the debris cannot leave the row sideways either and
-    stays against a tool whose ridged, 2-4 x stiffer sphere surface holds it.  That difference is
-    asserted as measured (LAMMPS above YADE by at most 40 %), so that a change shows."""
+def test_lammps_cut_agrees_with_yade_over_packings(tmp_path):
+    """The row with free side faces: every quantity agrees within the band.  (The row periodic
+    across y, ch6's production fidelity, is the crosscheck study's cut, asserted in
+    tests/test_engines.py: there the first push agrees and what follows it differs.)"""
     from lammps_inputs.bpm_cutting import run_cutting
     from yade_scripts.cutting import run
 
@@ -104,7 +98,7 @@ def test_lammps_cut_agrees_with_yade_over_packings(tmp_path, periodic):
     for seed in (0, 1, 3):
         cfg = quick_config(params="tbc", mass_scale=100.0, travel_m=20e-6, vtk_every_m=0.0,
                            samples_per_m=4e6, packing_seed=seed, interface="weak",
-                           interface_factor=0.1, periodic_y=periodic)
+                           interface_factor=0.1)
         y = run(cfg, tmp_path / f"yade{seed}")
         lmp = run_cutting(cfg, tmp_path / f"lammps{seed}", timeout_s=300)
         # the same scene: bonds, step and the stroke to within one bond-record interval
@@ -122,14 +116,10 @@ def test_lammps_cut_agrees_with_yade_over_packings(tmp_path, periodic):
                              ("removed", y["chips"]["removed_mass_kg"],
                               lmp["chips"]["removed_mass_kg"])):
             q[name].append((float(vy), float(vl)))
-    after_push = ("mean F_x", "work", "broken")
-    for name in ("peak F_x", "removed") + (() if periodic else after_push):
+    for name in ("peak F_x", "removed", "mean F_x", "work", "broken"):
         vy, vl = np.array(q[name]).T
         band = max(vy.std(ddof=1), 0.10 * abs(vy.mean()))
         assert abs(vl.mean() - vy.mean()) <= band, (name, vy, vl)
-    for name in after_push if periodic else ():
-        vy, vl = np.array(q[name]).T
-        assert 1.0 < vl.mean() / vy.mean() < 1.40, (name, vy, vl)
     # the criteria differ: the sum Fr/Fcr + |Fs|/Fcs breaks more bonds under mixed loading,
     # classed by their larger term; measured -22 to -33 % tensile breaks per packing
     vy, vl = np.array(q["tensile"]).T
