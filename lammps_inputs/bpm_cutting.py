@@ -108,9 +108,15 @@ def tool_spheres(spec, radius_m: float, periodic: bool = False) -> np.ndarray:
     return np.column_stack([xz[:, 0], y, xz[:, 1], np.full(len(y), radius_m)])
 
 
-def write_cutting(cfg, folder: str | Path) -> dict:
+def write_cutting(cfg, folder: str | Path, *,
+                  tool_radius_fraction: float = TOOL_RADIUS_FRACTION) -> dict:
     """Write the cut of ``cfg`` (:class:`yade_scripts.cutting.CuttingConfig`) into ``folder``;
-    returns the scene's facts (particles, bonds, tool spheres, dt, steps, sampling)."""
+    returns the scene's facts (particles, bonds, tool spheres, dt, steps, sampling).
+    ``tool_radius_fraction``: the tool's sphere radius over the coating's particle radius (the
+    spheres' spacing, and so the envelope's ridges, scale with it)."""
+    if not 0.05 <= tool_radius_fraction <= 1.0:
+        raise ConfigError(f"tool_radius_fraction = {tool_radius_fraction}: between 0.05 and 1 "
+                          "of the particle radius")
     m = cfg.material()
     if m.law != "cohfrict":
         raise ConfigError(f"CuttingConfig.params: the LAMMPS cut needs the calibrated CohFrict "
@@ -138,7 +144,7 @@ def write_cutting(cfg, folder: str | Path) -> dict:
     dt = cfg.dt_safety * stable_time_step(sph, pairs, co, m.density_kg_m3)
     fixed = sph[:, 2] < cfg.fixed_layer_m
     spec = cfg.tool_spec()
-    a = TOOL_RADIUS_FRACTION * cfg.radius_m
+    a = tool_radius_fraction * cfg.radius_m
     tool = tool_spheres(spec, a, periodic=period is not None)
     gap = 1.5 * cfg.radius_m
     total = gap + cfg.travel_m
@@ -306,12 +312,13 @@ def read_cutting(folder: str | Path) -> dict[str, object]:
             "work_in_J": work, "chips": chips, "facts": facts}
 
 
-def run_cutting(cfg, folder: str | Path, *, ranks: int = 1, timeout_s: float = 3600.0) -> dict:
+def run_cutting(cfg, folder: str | Path, *, ranks: int = 1, timeout_s: float = 3600.0,
+                tool_radius_fraction: float = TOOL_RADIUS_FRACTION) -> dict:
     """Write, run (``ranks`` MPI ranks) and read back the cut of ``cfg``, with its wall time."""
     from lammps_inputs.runner import run_deck
 
     folder = Path(folder)
-    write_cutting(cfg, folder)
+    write_cutting(cfg, folder, tool_radius_fraction=tool_radius_fraction)
     run = run_deck(folder / CUT_DECK, ranks=ranks, log=folder / CUT_LOG, timeout_s=timeout_s)
     return {**read_cutting(folder), "wall_s": run.wall_s, "ranks": ranks}
 

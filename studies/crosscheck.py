@@ -19,12 +19,19 @@ shear) and the removed mass are compared as ensembles over the packings by the c
 rule (the YADE runs' sd or 10 % of their mean); the chip size distributions side by side.
 Measured on the quick scene (2026-12-24, AMD EPYC, packings 0, 1, 3), periodic: peak F_x -1 %
 and removed mass +3 % on LAMMPS agree, its work +23 %, broken bonds +15 % and steady-window
-mean F_x (past a quarter of the stroke: the debris) x 2.2 do not; with free side faces everything agrees (peak F_x -7 %, mean F_x +2 %, work +5 %,
-broken bonds +7.5 %, removed mass +3 %); between side walls the first push agrees again
-(-8 %, +6 %) and the steady mean F_x is +97 %, work +17 %, broken bonds +16 %.  So the engines part after
-the first push wherever the debris cannot leave the row sideways: it stays against LAMMPS's
-tool, a rigid set of spheres lining the wedge (ridged, 2-4 x stiffer in contact than YADE's
-facets), which a reading of the runs, not a measurement, makes the cause.  Tensile breaks are
+mean F_x (past a quarter of the stroke: the debris) x 2.2 do not; with free side faces
+everything agrees (peak F_x -7 %, mean F_x +2 %, work +5 %, broken bonds +7.5 %, removed mass
++3 %); between side walls the first push agrees again (-8 %, +6 %) and the steady mean F_x is
++97 %, work +17 %, broken bonds +16 %.  So the engines part after the first push wherever the debris cannot leave the row sideways.  Why, measured on LAMMPS's
+tool (``benchmarks/lammps_cut_tool.py``, quick periodic scene, packings 0, 1, 3, AVX2-only AMD
+EPYC, 2026-12-24): not its contact stiffness (each tool sphere at 1/2 and 1/3 of its kn: work
+x 1.52 and x 1.46 of YADE's, up, not down), not the height of its envelope's ridges (spheres of
+half the radius: x 1.26), but the tool's friction: with a frictionless tool in both engines the
+work and the peak F_x are x 0.91 of YADE's (inside the band), the mean F_x x 0.89, the broken
+bonds still +13 %.  A reading consistent with all three: a particle pressed onto the ridged
+envelope touches several spheres whose normals are inclined by up to 30 degrees (sphere spacing
+over radius, the same at any radius), so the friction each contact may carry, mu Fn_i, sums to
+more than mu times the net normal force that a flat facet gives.  Tensile breaks are
 22-33 % fewer on LAMMPS everywhere, since bpm/rotational breaks on the sum Fr/Fcr + |Fs|/Fcs
 (more bonds fail under mixed loading, classed by their larger term).
 """
@@ -335,7 +342,10 @@ def _cut_section(cfg: CrosscheckConfig, by: dict, page) -> None:
               "(YADE's CohFrict on each strength by itself), so more bonds fail under mixed "
               "loading and, classed by their larger term, fewer count as tensile; the tool is a "
               "rigid set of spheres lining the wedge in LAMMPS, a facet mesh in YADE "
-              "(lammps_inputs/bpm_cutting.py).")
+              "(lammps_inputs/bpm_cutting.py).  The work LAMMPS's tool does beyond YADE's goes "
+              "with its friction: with a frictionless tool in both engines it is gone (quick "
+              "periodic scene, benchmarks/lammps_cut_tool.py), where softening the tool's "
+              "spheres or halving their radius leaves it.")
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
     for e, col in zip(CUT_ENGINES, ("C0", "C1")):
         for k, o in enumerate(runs[e]):

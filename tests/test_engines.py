@@ -111,9 +111,9 @@ def test_crosscheck_quick_tool_push_agrees(tmp_path):
     # packings 0, 1, 3: peak F_x -1 %, removed mass +3 %); what follows it does not: LAMMPS's
     # work is +23 %, its broken bonds +15 % and its steady-window mean F_x (the debris against
     # the tool past a quarter of the stroke) x 2.2, as between side walls (x 2.0, +17 %, +16 %),
-    # where the debris cannot leave the row sideways either and stays against a tool whose
-    # ridged, 2-4 x stiffer sphere surface holds it.  Asserted as measured, so that a change
-    # shows; the free row, where every quantity agrees, is tests/test_lammps_cutting.py's.
+    # where the debris cannot leave the row sideways either; the excess goes with the tool's
+    # friction (benchmarks/lammps_cut_tool.py: frictionless in both engines, work x 0.91, not
+    # with its stiffness or ridge height).  Asserted as measured, so that a change shows; the free row, where every quantity agrees, is tests/test_lammps_cutting.py's.
     import json
 
     assert cfg.cut.periodic_y and cfg.cut.ny == 1
