@@ -20,43 +20,45 @@ Quantity = Callable[[dict], float]
 
 def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[str, Quantity],
                       reference: str, tolerance: float = 0.10,
-                      reference_stats: Mapping[str, Sequence[float]] | None = None) -> list[dict]:
+                      archived: Mapping[str, Mapping[str, Sequence[float]]] | None = None
+                      ) -> list[dict]:
     """Per variant (in the order of ``groups``): per quantity the mean, sd and n over its runs'
     metrics, the change of the mean against the reference's mean (a fraction), the allowed
     band max(sd_ref, tolerance |mean_ref|) and whether the mean lies in it.
 
     ``groups`` maps a variant name to the metrics of its runs (one dict per packing);
     a quantity that a run lacks or that is not finite is left out of that run's count.
-    ``reference_stats`` (quantity -> (mean, sd, n)), where given, is the reference's ensemble
-    instead of its runs in ``groups`` (an archived ensemble, :func:`archived_ensemble`); the
-    reference's row then shows it, and ``groups[reference]`` may be empty.
+    ``archived`` (variant -> quantity -> (mean, sd, n)), where given, holds ensembles measured
+    earlier (:func:`archived_ensemble`), which stand for those variants' runs: their rows show
+    them, the reference is judged by its archived values if it is among them, and their
+    entries in ``groups`` may be empty.
     """
     if reference not in groups:
         raise KeyError(f"compare_ensembles: reference {reference!r} not among {list(groups)}")
     if not 0.0 <= tolerance < 1.0:
         raise ValueError(f"compare_ensembles: tolerance {tolerance!r} must lie in [0, 1)")
+    archived = archived or {}
 
-    def stats(runs, q):
+    def stats(variant, name, q):
+        if variant in archived:
+            return tuple(archived[variant].get(name, (math.nan, math.nan, 0)))
         vals = []
-        for m in runs:
+        for m in groups[variant]:
             try:
                 vals.append(float(q(m)))
             except (KeyError, TypeError, ValueError):
                 continue
         return mean_sd(vals)
 
-    if reference_stats is not None:
-        ref = {name: tuple(reference_stats.get(name, (math.nan, math.nan, 0)))
-               for name in quantities}
-    else:
-        ref = {name: stats(groups[reference], q) for name, q in quantities.items()}
+    ref = {name: stats(reference, name, q) for name, q in quantities.items()}
     rows = []
     for variant, runs in groups.items():
-        archived = reference_stats is not None and variant == reference
-        runs_n = max((v[2] for v in ref.values()), default=0) if archived else len(runs)
-        row = {"variant": variant, "runs": runs_n, "quantities": {}, "archived": archived}
+        is_arch = variant in archived
+        runs_n = (max((int(v[2]) for v in archived[variant].values()), default=0) if is_arch
+                  else len(runs))
+        row = {"variant": variant, "runs": runs_n, "quantities": {}, "archived": is_arch}
         for name, q in quantities.items():
-            m, sd, n = ref[name] if archived else stats(runs, q)
+            m, sd, n = stats(variant, name, q)
             n = int(n)
             rm, rsd, rn = ref[name]
             band = max(rsd, tolerance * abs(rm)) if rn else math.nan

@@ -238,9 +238,9 @@ class FidelityConfig(Config):
                                               "reductions against the same reference")
     tolerance: float = param(0.10, doc="accepted change of a mean against the reference's, "
                              "where the reference's scatter is smaller", ge=0.0, lt=1.0)
-    rerun_archived: bool = param(False, doc="run the judged-against fidelity even where its "
-                                 "ensemble is archived (ARCHIVE: the same run ids); its runs then "
-                                 "show as '<name>-rerun' beside the archived ensemble")
+    rerun_archived: bool = param(False, doc="run the fidelities whose ensembles are archived "
+                                 "(ARCHIVE: the same run ids) all the same; their runs then show "
+                                 "as '<name>-rerun' beside the archived ensembles")
     judge_against: str = param("reference", doc="the fidelity the others are judged against "
                                "('reference', the full model, for the production decision; "
                                "another to compare reductions among themselves)")
@@ -303,17 +303,22 @@ def _specs(cfg: FidelityConfig, name: str) -> list[RunSpec]:
                     cost=run_cost(v, cfg.reference)) for seed in seeds]
 
 
-def judged_archive(cfg: FidelityConfig) -> dict | None:
-    """The archived ensemble of the judged-against fidelity on exactly this design's runs."""
+def archived_fidelities(cfg: FidelityConfig) -> dict[str, dict]:
+    """The archived ensembles (ARCHIVE) of this design's fidelities whose runs are exactly the
+    design's runs of that fidelity (the same run ids): they stand for those runs."""
     from studies._ensembles import archived_ensemble
 
-    ids = [s.run_id for s in _specs(cfg, cfg.judge_against)]
-    return archived_ensemble(ARCHIVE, cfg.judge_against, ids)
+    out = {}
+    for name in cfg.fidelities:
+        arch = archived_ensemble(ARCHIVE, name, [s.run_id for s in _specs(cfg, name)])
+        if arch is not None:
+            out[name] = arch
+    return out
 
 
 def design(cfg: FidelityConfig) -> list[RunSpec]:
-    skip = cfg.judge_against if judged_archive(cfg) and not cfg.rerun_archived else None
-    return [s for name in cfg.fidelities if name != skip for s in _specs(cfg, name)]
+    skip = set() if cfg.rerun_archived else set(archived_fidelities(cfg))
+    return [s for name in cfg.fidelities if name not in skip for s in _specs(cfg, name)]
 
 
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
@@ -432,9 +437,9 @@ def row_split_per_m(rows: list[dict], column_width_m: float, bounded: bool) -> d
     return out
 
 
-def _rows_table(page, groups, arch) -> None:
+def _rows_table(page, groups, archs) -> None:
     """Breaks per unit width in edge and inner rows, for every run that has the split by row,
-    and the archived splits of the judged-against fidelity (checkpoints of its runs)."""
+    and the archived splits of the archived fidelities (checkpoints of their runs)."""
     table = []
     for name, runs in groups.items():
         for o in runs:
@@ -444,7 +449,7 @@ def _rows_table(page, groups, arch) -> None:
                 continue
             r = row_split_per_m(rows, c.column_width_m, c.periodic_y or c.side_walls)
             table.append([o.spec.name, "end of the stroke"] + [r[k] for k in ROW_KEYS])
-    for e in (arch or {}).get("row_splits", []):
+    for e in (e for a in archs.values() for e in a.get("row_splits", [])):
         r = row_split_per_m(e["broken_by_row"], e["column_width_m"], False)
         table.append([e["run_id"], f"checkpoint at {e['travel_past_contact_m'] * 1e6:.0f} µm "
                       "past contact"] + [r[k] for k in ROW_KEYS])
@@ -505,31 +510,37 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     for o in outcomes:
         groups.setdefault(o.spec.name.rsplit("-p", 1)[0], []).append(o)
     ref_name = cfg.judge_against
-    arch = judged_archive(cfg)
-    if arch is not None:
-        # the archived ensemble is the reference; runs of it made here are a check that it repeats
-        rerun = groups.pop(ref_name, [])
-        groups = {ref_name: [], **({f"{ref_name}-rerun": rerun} if rerun else {}), **groups}
-        page.note(f"'{ref_name}' is the ensemble archived in {ARCHIVE.name} (runs "
-                  f"{', '.join(arch['run_ids'])}; measured {arch['measured']} on {arch['cpu']}; "
-                  f"{arch['source']}), since its runs cost {arch['engine_wall_s']:.0f} s each."
-                  + (f" '{ref_name}-rerun' are its runs made here, judged against it."
-                     if rerun else ""))
-    elif ref_name not in groups:
+    archs = archived_fidelities(cfg)
+    for name, a in archs.items():
+        # an archived ensemble stands for its fidelity's runs; runs of it made here are a check
+        # that it repeats
+        rerun = groups.pop(name, [])
+        groups = ({name: [], **groups} if name == ref_name else {**groups, name: []})
+        if rerun:
+            groups[f"{name}-rerun"] = rerun
+        page.note(f"'{name}' is the ensemble archived in {ARCHIVE.name} (runs "
+                  f"{', '.join(a['run_ids'])}; measured {a['measured']} on {a['cpu']}; "
+                  f"{a['source']}), since its runs cost {a['engine_wall_s']:.0f} s each."
+                  + (f" '{name}-rerun' are its runs made here, judged against "
+                     f"'{ref_name}' like the others." if rerun else ""))
+    if ref_name not in groups:
         page.fail(f"no finished '{ref_name}' run: nothing to judge the reductions against")
         return
+    groups = {ref_name: groups[ref_name], **{k: v for k, v in groups.items() if k != ref_name}}
     if ref_name != "reference":
-        page.note(f"Judged against '{ref_name}', not the full model: this compares reductions "
-                  "among themselves; the production decision needs the full model as reference.")
+        page.note(f"Judged against '{ref_name}', not the full model ('reference'); where "
+                  f"'reference' is shown too, its change against '{ref_name}' is what the full "
+                  "model has that this one lacks (for 'row6-periodic': the two free side faces "
+                  "of a 300 µm block).")
     names = [ref_name] + [f for f in groups if f != ref_name
-                          and (f in cfg.fidelities or f == f"{ref_name}-rerun")]
+                          and (f in cfg.fidelities or f.removesuffix("-rerun") in archs)]
     # per width from the raw metrics and each run's configuration, so that runs stored before a
     # quantity was added still give it
     per_width = {n: [_per_width(_with_site_split(o), o.spec.config) for o in groups[n]]
                  for n in names}
     rows = compare_ensembles(per_width, QUANTITIES, ref_name, cfg.tolerance,
-                             reference_stats=arch["quantities"] if arch else None)
-    walls = {n: (arch["engine_wall_s"] if arch and n == ref_name else
+                             archived={n: a["quantities"] for n, a in archs.items()})
+    walls = {n: (archs[n]["engine_wall_s"] if n in archs else
                  float(np.mean([o.metrics["engine_wall_s"] for o in groups[n]]))) for n in names}
     if len(cfg.packings) < 3:
         page.note(f"{len(cfg.packings)} packing(s) per fidelity: the standard deviations are "
@@ -537,7 +548,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     table = []
     for r in rows:
         n = r["variant"]
-        modes = (arch["failure_modes"] if arch and n == ref_name else mode_counts(groups[n]))
+        modes = archs[n]["failure_modes"] if n in archs else mode_counts(groups[n])
         cells = [n, r["runs"], walls[n]]
         for q in QUANTITIES:
             v = r["quantities"][q]
@@ -561,16 +572,17 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
                    "Speed against accuracy of the cutting model's reductions: mean wall time "
                    "of a run against the change of the ensemble mean, error bars one standard "
                    "deviation over packings."
-                   + (f"  The archived '{ref_name}' ran on {arch['cpu']}: its wall time compares "
-                      "with the others' only where they ran on the same CPU." if arch else ""),
+                   + "".join(f"  The archived '{n}' ran on {a['cpu']}: its wall time compares "
+                             "with the others' only where they ran on the same CPU."
+                             for n, a in archs.items()),
                    ref_name)
-    _rows_table(page, groups, arch)
+    _rows_table(page, groups, archs)
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     chip_histogram(ax, per_width)
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
                 "packings (per run).")
     plt.close(fig)
-    if arch is None and groups[ref_name]:
+    if ref_name not in archs and groups[ref_name]:
         # the judged-against ensemble as ARCHIVE keeps it: copy it there to judge later runs by it
         from studies._ensembles import ensemble_record
         from tbcrun.provenance import cpu_model

@@ -259,6 +259,11 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert len({s.run_id for s in specs}) == 12 and {s.config.packing_seed for s in specs} == {0, 1, 3}
     assert [s.name for s in STUDY.design(FidelityConfig())] == [s.name for s in specs[3:]]
     assert {s.config.interface for s in specs} == {"weak"}     # lateral bonds: see ch6_cutting
+    # judged against another fidelity, the archived full model is still shown, not rerun
+    other = FidelityConfig(fidelities=("row6-periodic", "slab-periodic", "reference"),
+                           judge_against="row6-periodic")
+    assert [s.name for s in STUDY.design(other)] == [
+        f"{f}-p{k}" for f in ("row6-periodic", "slab-periodic") for k in (0, 1, 3)]
     m = _per_width({"mean_force_x_N": 3.0, "peak_force_x_N": 6.0, "broken_tensile": 30,
                     "chips": {"removed_mass_kg": 1e-9}}, ref)
     assert m["mean_force_x_N_per_m"] == pytest.approx(3.0 / 300e-6)
@@ -310,12 +315,20 @@ def test_ensemble_acceptance_rule():
     # an archived reference ensemble (mean, sd, n) judges as its runs would
     stats = {"F": (10.0, 1.0, 3)}
     arch = compare_ensembles(dict(groups, reference=[]), {"F": lambda q: q["f"]}, "reference",
-                             0.10, reference_stats=stats)
+                             0.10, archived={"reference": stats})
     for a, b in zip(arch, compare_ensembles(groups, {"F": lambda q: q["f"]}, "reference", 0.10)):
         assert a["accepted"] == b["accepted"] and a["runs"] == b["runs"]
         for k in ("mean", "sd", "n", "change", "band"):
             assert a["quantities"]["F"][k] == pytest.approx(b["quantities"]["F"][k])
     assert arch[0]["archived"] and not arch[1]["archived"]
+    # an archived variant that is not the reference: its row shows the archive, judged against
+    # the reference's runs (the archived full model judged against a periodic block, say)
+    out = compare_ensembles(dict(groups, outside=[]), {"F": lambda q: q["f"]}, "reference",
+                            0.10, archived={"outside": {"F": (13.5, 0.7071, 2)}})
+    o = next(r for r in out if r["variant"] == "outside")
+    assert o["archived"] and o["runs"] == 2 and not o["accepted"]
+    assert o["quantities"]["F"]["change"] == pytest.approx(0.35)
+    assert o["quantities"]["F"]["band"] == pytest.approx(1.0)
     # a quantity the reference lacks judges nothing; one the variant lacks refuses it
     two = {"F": lambda q: q["f"], "G": lambda q: q["g"]}
     rows = compare_ensembles({"reference": [{"f": 10.0}], "v": [{"f": 10.5, "g": 1.0}]}, two,
