@@ -294,6 +294,9 @@ def run_cost(cfg: CuttingConfig, ref: CuttingConfig) -> float:
 # Ensembles measured once and kept, since run folders are not (a reference run costs 1.5-2 h
 # on one core): studies._ensembles.archived_ensemble reads them by their run ids.
 ARCHIVE = Path(__file__).with_name("archive") / "ch6-fidelity-reference.json"
+# Finished runs kept whole (their config, meta and metrics: tbcrun.runs.RunArchive), restored
+# into a results root that lacks them: `python -m tbcrun archive ch6-fidelity RUN_ID ...`
+RUN_ARCHIVE = Path(__file__).with_name("archive") / "ch6-fidelity-runs.json"
 
 
 def _specs(cfg: FidelityConfig, name: str) -> list[RunSpec]:
@@ -609,6 +612,7 @@ STUDY = Study(
                          "travel_m": 20e-6, "mass_scale": 100.0},
            "fidelities": ("reference", "slab-walls"), "packings": (0, 1)},
     description=__doc__,
+    archive=RUN_ARCHIVE,
 )
 
 

@@ -1,4 +1,4 @@
-"""Command line: ``python -m tbcrun {list,describe,run} ...``.
+"""Command line: ``python -m tbcrun {list,describe,run,archive} ...``.
 
 ``run STUDY`` resolves the study configuration (defaults, ``--quick``
 overrides, ``--config FILE`` (TOML/JSON), ``--set KEY=VALUE``), executes its
@@ -70,6 +70,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "keeping earlier results under attempts/; repeatable")
     r.add_argument("--results", type=Path, default=Path("results"))
     r.add_argument("--reports", type=Path, default=Path("reports"))
+    a = sub.add_parser("archive", help="keep finished runs of a study in its archive file (in "
+                       "the repository), so that a fresh checkout restores them")
+    a.add_argument("study")
+    a.add_argument("runs", nargs="+", metavar="RUN_ID", help="run folder names "
+                   "(results/<study>/<run id>)")
+    a.add_argument("--results", type=Path, default=Path("results"))
     return p
 
 
@@ -88,6 +94,18 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {key:28s} {default:>14s} {unit:8s} {allowed:22s} {doc}")
             if study.quick:
                 print(f"\n  --quick sets: {dict(study.quick)}")
+            return 0
+        if args.command == "archive":
+            from .runs import RunArchive
+
+            if study.archive is None:
+                raise ConfigError(f"study {study.name!r} keeps no archive of runs (Study.archive)")
+            for run_id in args.runs:
+                try:
+                    RunArchive(study.archive).add(args.results / study.name / run_id)
+                except (FileNotFoundError, ValueError) as exc:
+                    raise ConfigError(str(exc)) from None
+                print(f"[{study.name}] archived {run_id} in {study.archive}", file=sys.stderr)
             return 0
         if args.scheduler and args.executor != "dask":
             raise ConfigError("--scheduler needs --executor dask")

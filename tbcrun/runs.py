@@ -212,6 +212,67 @@ class RunFolder:
         self._write("meta.json", meta)
 
 
+ARCHIVED_FILES = ("config.json", "meta.json", "metrics.json")
+
+
+class RunArchive:
+    """Finished runs kept in the repository, since ``results/`` is not: the bookkeeping files
+    (``ARCHIVED_FILES``) of runs too costly to repeat (hours of a core each), in one JSON file
+    ``{"runs": {run_id: {file name: content}}}``.  A run folder missing from the results root is
+    restored from it (:meth:`restore`) and is then a finished run like any other, reused by its
+    run id, so a changed configuration or input (another hash) finds nothing.  The run's data
+    files (histories, VTK, checkpoints) are not kept: a study archives runs only where its
+    report reads nothing but their metrics."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    def runs(self) -> dict[str, dict[str, Any]]:
+        if not self.path.is_file():
+            return {}
+        return json.loads(self.path.read_text())["runs"]
+
+    def add(self, folder: str | Path) -> str:
+        """Keep the finished run in ``folder`` (``results/<study>/<run id>``); returns its id."""
+        folder = Path(folder)
+        files = {}
+        for name in ARCHIVED_FILES:
+            f = folder / name
+            if not f.is_file():
+                raise FileNotFoundError(f"{folder}: no {name}, so not a finished run")
+            files[name] = json.loads(f.read_text())
+        if files["meta.json"].get("status") != DONE:
+            raise ValueError(f"{folder}: status {files['meta.json'].get('status')!r}, not "
+                             f"{DONE!r}: only finished runs are archived")
+        run_id = files["meta.json"]["run_id"]
+        if run_id != folder.name:
+            raise ValueError(f"{folder}: meta.json names run {run_id!r}, not the folder's")
+        runs = self.runs()
+        runs[run_id] = files
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"about": "finished runs restored into a results root where "
+                                   "their folders are missing (tbcrun.runs.RunArchive)",
+                                   "runs": dict(sorted(runs.items()))}, indent=1,
+                                  sort_keys=True, default=_json_default) + "\n")
+        tmp.replace(self.path)
+        return run_id
+
+    def restore(self, folder: RunFolder) -> bool:
+        """Write the archived files of ``folder``'s run where its folder does not exist; True if
+        it did.  An existing folder (finished, failed or running) is never touched."""
+        rec = self.runs().get(folder.spec.run_id)
+        if rec is None or folder.path.exists():
+            return False
+        folder.path.mkdir(parents=True)
+        for name in ARCHIVED_FILES:
+            data = rec[name]
+            if name == "meta.json":
+                data = dict(data, restored_from=str(self.path), restored=_now())
+            folder._write(name, data)
+        return True
+
+
 def _is_zombie(pid: int) -> bool:
     """True if ``pid`` has exited but was not reaped (a killed worker whose parent died
     before it, where nothing reaps orphans): it holds no run folder any more."""

@@ -40,7 +40,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from .config import Config, ConfigError, from_mapping, merge, to_dict
 from .report import ReportPage
-from .runs import DONE, FAILED, MISSING, RUNNING, RunFolder, RunSpec, execute_run
+from .runs import DONE, FAILED, MISSING, RUNNING, RunArchive, RunFolder, RunSpec, execute_run
 
 EXECUTORS = ("processes", "dask", "inline")
 
@@ -55,6 +55,8 @@ class Study:
     report: Callable[[Config, list["RunOutcome"], ReportPage], None]
     quick: Mapping[str, Any] = field(default_factory=dict)
     description: str = ""
+    # finished runs kept in the repository (tbcrun.runs.RunArchive), restored where missing
+    archive: Path | None = None
 
     def config(self, quick: bool = False, data: Mapping[str, Any] | None = None) -> Config:
         """Default (or quick) configuration, updated by ``data``."""
@@ -324,15 +326,26 @@ def run_study(
 ) -> list[RunOutcome]:
     """Execute the design matrix of ``study`` for ``cfg`` and write its report page.
 
-    ``report_only``: run nothing, touch no run folder, and write the page from the runs that
-    have finished (a partial report of a long study, while its runs go on or after a stop);
-    the unfinished ones are listed as such on the page, not as failures.
+    ``report_only``: run nothing, touch no existing run folder, and write the page from the
+    runs that have finished (a partial report of a long study, while its runs go on or after a
+    stop); the unfinished ones are listed as such on the page, not as failures.
+
+    Runs of the study's ``archive`` whose folders are missing are restored first (both modes),
+    and are then reused like any finished run.
     """
     results_root, reports_root = Path(results_root), Path(reports_root)
     specs = study.design(cfg)
     ids = [s.run_id for s in specs]
     if len(set(ids)) != len(ids):
         raise ValueError(f"study {study.name}: design matrix has duplicate runs {ids}")
+    if study.archive is not None:
+        arch = RunArchive(study.archive)
+        restored = [s.name for s in specs
+                    if arch.restore(RunFolder(results_root, study.name, s))]
+        if restored:
+            print(f"[{study.name}] restored {len(restored)} finished run(s) from "
+                  f"{study.archive}: {', '.join(restored)}", file=stream or sys.stderr,
+                  flush=True)
     if report_only:
         if force or rerun:
             raise ConfigError(f"{study.name}: --report-only runs nothing; it cannot be combined "

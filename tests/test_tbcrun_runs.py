@@ -365,3 +365,57 @@ def test_report_only_runs_nothing_and_reports_the_finished_runs(tmp_path):
     assert "Partial report" in page and "x4 running" in page and "x5 missing" in page
     with pytest.raises(Exception, match="runs nothing"):
         _run(tmp_path, Toy(), report_only=True, force=True)
+
+
+def test_archived_runs_are_restored_into_a_fresh_results_root(tmp_path):
+    """A run kept in the study's archive is not executed again where its folder is missing (a
+    fresh checkout): its files come back and the report has its metrics; a run whose
+    configuration changed (another id) is executed; an existing folder is never overwritten."""
+    import dataclasses
+
+    from tbcrun.runs import RunArchive
+
+    CALLS.clear()
+    first = _run(tmp_path / "a", Toy(xs=(1.0, 2.0)))
+    arch = RunArchive(tmp_path / "archive.json")
+    ids = [arch.add(o.folder.path) for o in first]
+    assert ids == [o.spec.run_id for o in first] and sorted(arch.runs()) == sorted(ids)
+    with pytest.raises(FileNotFoundError, match="no config.json, so not a finished run"):
+        arch.add(tmp_path / "a" / "results" / "toy" / "nothing")
+    study = dataclasses.replace(TOY, archive=tmp_path / "archive.json")
+    CALLS.clear()
+    stream = io.StringIO()
+    out = run_study(study, Toy(xs=(1.0, 2.0, 5.0)), results_root=tmp_path / "b" / "results",
+                    reports_root=tmp_path / "b" / "reports", executor="inline", stream=stream)
+    assert CALLS == [5.0]                      # only the run the archive does not hold
+    assert [o.status for o in out] == [DONE] * 3
+    assert [o.metrics["square"] for o in out] == [1.0, 4.0, 25.0]
+    assert "restored 2 finished run(s)" in stream.getvalue()
+    meta = json.loads((out[0].folder.path / "meta.json").read_text())
+    assert meta["restored_from"] == str(tmp_path / "archive.json")
+    assert not (out[0].folder.path / "data.txt").exists()   # data files are not archived
+    page = json.loads((tmp_path / "b" / "reports" / "toy" / "metrics.json").read_text())
+    assert page["sum"] == 30.0
+    # an existing folder is left as it is: a failed one is rerun, not replaced by the archive
+    f = out[1].folder.path
+    (f / "metrics.json").unlink()
+    json.dump(dict(meta, status=FAILED), (f / "meta.json").open("w"))
+    CALLS.clear()
+    run_study(study, Toy(xs=(1.0, 2.0)), results_root=tmp_path / "b" / "results",
+              reports_root=tmp_path / "b" / "reports", executor="inline", stream=io.StringIO())
+    assert CALLS == [2.0]
+    # only finished runs are archived
+    with pytest.raises(ValueError, match="only finished runs"):
+        bad = tmp_path / "c"
+        bad.mkdir()
+        for name in ("config.json", "metrics.json"):
+            (bad / name).write_text("{}")
+        (bad / "meta.json").write_text(json.dumps({"status": RUNNING, "run_id": "c"}))
+        arch.add(bad)
+
+
+def test_archive_command_refuses_a_study_without_an_archive(capsys):
+    from tbcrun.cli import main
+
+    assert main(["archive", "ch8", "some-run-id"]) == 2
+    assert "keeps no archive of runs" in capsys.readouterr().err
