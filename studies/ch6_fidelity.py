@@ -518,7 +518,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
         # an archived ensemble stands for its fidelity's runs; runs of it made here are a check
         # that it repeats
         rerun = groups.pop(name, [])
-        groups = ({name: [], **groups} if name == ref_name else {**groups, name: []})
+        groups[name] = []   # placed first below if it is the reference
         if rerun:
             groups[f"{name}-rerun"] = rerun
         page.note(f"'{name}' is the ensemble archived in {ARCHIVE.name} (runs "
