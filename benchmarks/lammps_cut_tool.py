@@ -33,6 +33,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine_state_before, write_result  # noqa: E402
+from tbc_analysis.post.stats import mean_sd  # noqa: E402
 
 QUANTITIES = ("peak_Fx_N", "mean_Fx_N", "work_J", "broken", "tensile", "removed_kg")
 VARIANTS = ("baseline", "soft-x2", "soft-x3", "small-spheres", "frictionless")
@@ -98,8 +99,6 @@ def one(engine: str, seed: int, variant: str, work: Path) -> dict:
 
 
 def main(argv=None) -> None:
-    import numpy as np
-
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 3])
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
@@ -132,11 +131,10 @@ def main(argv=None) -> None:
         ll = [p for p in points if p["engine"] == "lammps" and p["variant"] == v]
         row = {}
         for q in QUANTITIES:
-            y = np.array([p[q] for p in ly], float)
-            l_ = np.array([p[q] for p in ll], float)
-            row[q] = {"yade_mean": float(y.mean()), "yade_sd": float(y.std(ddof=1)) if len(y) > 1
-                      else None, "lammps_mean": float(l_.mean()),
-                      "ratio": float(l_.mean() / y.mean())}
+            y_mean, y_sd, n_y = mean_sd([p[q] for p in ly])
+            l_mean, _, _ = mean_sd([p[q] for p in ll])
+            row[q] = {"yade_mean": y_mean, "yade_sd": y_sd if n_y > 1 else None,
+                      "lammps_mean": l_mean, "ratio": l_mean / y_mean}
         table[v] = row
         print(f"{v:14s} " + "  ".join(f"{q} x{row[q]['ratio']:.3f}" for q in QUANTITIES))
     write_result("lammps_cut_tool", {"seeds": a.seeds, "variants": a.variants, "points": points,
