@@ -29,7 +29,7 @@ help:
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
-	@echo "  make ch6-fidelity – the walled and the periodic slab and a walled row of two against the archived full 8 x 6 model, 3 packings each (resumable)"
+	@echo "  make ch6-fidelity – the periodic slab and rows of 2 and 6 against the full 8 x 6 model, 3 packings each (all archived: reports in seconds)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
 	@echo "  make ch8      – fracture mechanism map for grinding (SPEC §7)"
 	@echo "  make crosscheck – YADE and LIGGGHTS: Hertz impacts vs analytic, tool pushed through one packing"
@@ -143,7 +143,9 @@ calibrate-size: setup
 ch6: setup
 	$(STUDY_RUN) ch6 --workers $(WORKERS)
 
-# the full 8 x 6 model against the walled slab and a walled row of two, 3 packings each (issue #22); resumable
+# the full 8 x 6 model against the periodic slab and the periodic rows of 2 and 6, 3 packings each (issue #22); every
+# run is archived in studies/archive/, so a fresh checkout reports without running; judged against the six periodic rows
+# with --set judge_against='"row6-periodic"'; resumable
 ch6-fidelity: setup
 	$(STUDY_RUN) ch6-fidelity --workers $(WORKERS)
 

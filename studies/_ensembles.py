@@ -76,11 +76,15 @@ def compare_ensembles(groups: Mapping[str, Sequence[dict]], quantities: Mapping[
 
 
 def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str, caption: str,
-                   reference: str) -> None:
+                   reference: str, clip_pct: float = 100.0) -> None:
     """Mean wall time of a variant's runs against the change of its mean (%), with error bars
     of one standard deviation of the variant's runs relative to the reference mean, one marker
     per quantity (spread a little along the time axis so that they do not hide each other),
-    filled where the mean lies in that quantity's acceptance band, hollow where it does not."""
+    filled where the mean lies in that quantity's acceptance band, hollow where it does not.
+
+    The change axis ends at ``clip_pct`` (one quantity several times off would otherwise squash
+    the others to a line): a change beyond it is drawn at the axis' edge as an arrowhead with its
+    value written beside it."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -89,6 +93,7 @@ def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str
     names = list(rows[0]["quantities"])
     ref = next(r for r in rows if r["variant"] == reference)
     fig, ax = plt.subplots(figsize=(9.0, 4.3))
+    off_axis: dict[str, int] = {}   # variant -> how many of its values lie off the axis so far
     for k, q in enumerate(names):
         rq = ref["quantities"][q]
         spread = 1.04 ** (k - (len(names) - 1) / 2)
@@ -98,15 +103,25 @@ def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str
                 continue
             err = 100 * v["sd"] / abs(rq["mean"]) if rq["mean"] else 0.0
             col = plt.cm.tab20(k % 20)
-            ax.errorbar([walls[r["variant"]] * spread], [100 * v["change"]], yerr=[err],
-                        fmt="osD^v<>p"[k % 8], color=col, capsize=3,
-                        mfc=col if v["accepted"] else "none",
+            x, y = walls[r["variant"]] * spread, 100 * v["change"]
+            mfc = col if v["accepted"] else "none"
+            if abs(y) > clip_pct:   # off the axis: an arrowhead at its edge, the value beside it
+                edge = math.copysign(0.97 * clip_pct, y)
+                ax.plot([x], [edge], "^" if y > 0 else "v", color=col, mfc=mfc, ms=8,
                         label=q if r is rows[0] else None)
-    for r in rows:
+                k_off = off_axis[r["variant"]] = off_axis.get(r["variant"], 0) + 1
+                ax.annotate(f"{y:+.0f} %", (x, edge), textcoords="offset points", fontsize=6,
+                            xytext=(5, -8 * k_off if y > 0 else 8 * k_off), color=col)
+                continue
+            ax.errorbar([x], [y], yerr=[err], fmt="osD^v<>p"[k % 8], color=col, capsize=3,
+                        mfc=mfc, label=q if r is rows[0] else None)
+    for i, r in enumerate(sorted(rows, key=lambda r: walls[r["variant"]])):
         ax.annotate(r["variant"] + ("" if r["variant"] == reference else
                                     (": accepted" if r["accepted"] else ": refused")),
                     (walls[r["variant"]], 1.0), xycoords=("data", "axes fraction"),
-                    xytext=(0, 4), textcoords="offset points", fontsize=8, ha="center")
+                    xytext=(0, 4 + 10 * (i % 2)), textcoords="offset points", fontsize=8,
+                    ha="center")   # neighbours alternate in height so that their names do not overlap
+    ax.set_ylim(-clip_pct, clip_pct)
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xscale("log")
     ax.set_xlabel("mean wall time of a run (s)")

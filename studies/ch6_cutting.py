@@ -97,9 +97,13 @@ brittle bound (2 d_c) and cannot test its ductile or mixed bounds: no depth of t
 lies below 2 d_c.  Against the walled row of the earlier matrix (Zen 5 EPYC, the same points):
 the same first peak at 25 µm (0.625 ± 0.055 N there), a scatter of the tensile breaks a quarter
 of the walls' (236 against 972), and the y faces' shear breaks on top (the walls have none).
-What this row leaves out (ch6-fidelity): against the full 8 x 6 block it gives 30 % fewer
-tensile breaks in the columns and 26 % less cutting energy, most of which the block's free side
-faces make, so the figures here are those of the inside of a wide cut.
+What this row leaves out (ch6-fidelity, 100 µm past contact, 3 packings each): against the
+full 8 x 6 block it gives 30 % fewer tensile breaks in the columns and 26 % less cutting energy;
+against the same six rows periodic across y (the block less its free side faces) it is inside
+the band on every quantity but the steady-window means of the debris (first peak -4 %, tensile
+breaks +3 %, shear -4 %, energy +5 %).  The free sides are the difference: the block breaks 28 %
+more bonds in tension (41 % in the columns) and takes 41 % more energy per width than its
+periodic rows.  The figures here are those of the inside of a wide cut.
 
 Long runs checkpoint themselves (:mod:`yade_scripts.checkpoint`): every
 ``TBC_CHECKPOINT_EVERY_S`` seconds of wall time (default 300; 0: never) the scene and
@@ -277,8 +281,11 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
         page.note("Reduced model: one row of columns periodic across y (its y faces bonded to "
                   "their images by the interface bonds), the production fidelity, judged against "
                   "the full 8 x 6 model by the packing ensembles of ch6-fidelity (see its page): "
-                  "what it gives and what it leaves out is under 'What this row leaves out' "
-                  "above.")
+                  "it gives the inside of a wide cut (against the six rows of the full model "
+                  "periodic across y: first peak -4 %, tensile breaks +3 %, shear -4 %, cutting "
+                  "energy +5 %); a block cut across its whole width with free sides breaks 28 % "
+                  "more bonds in tension and takes 41 % more energy per width (see 'What this row "
+                  "leaves out' above).")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "

@@ -34,6 +34,15 @@ and removed mass are compared per unit width of the cut (the slab is a sixth as 
 The chart of wall time against the change of the mean is what the production
 fidelity of ``make ch6`` is chosen from.
 
+Where it stands (2026-12-24, the tables below): the periodic slab (``slab-periodic``) is the
+production fidelity of ``make ch6``.  Against the six rows of the full model periodic across y
+(``row6-periodic``) it is inside the band on 14 of 16 quantities at 1/9 of their wall time (out:
+the steady-window means of the debris, 0.1-0.3 % of the first peak).  Against the full model
+(``reference``, free side faces) it is refused on its tensile breaks (-19 %, -30 % in the
+columns) and cutting energy (-26 %), and so is every reduction measured (free, walled or
+periodic rows of one or two columns); the full model's own periodic rows miss them by as much
+(-22 %, -29 %), so what the reductions lack is the block's free sides, not its rows.
+
 Measured (2026-12-18, Intel Xeon VM shared with other jobs, load 3-5; calibrated material,
 8 x 1 columns between walls, 25 µm at 2 m/s, 50 µm past contact, dt 1.2 sqrt(m/Σk),
 packings 0, 1, 3; judged against the walled slab without scaling):
@@ -198,9 +207,47 @@ reductions lack is the full model's two free side faces: a block 300 µm wide wi
 breaks more in its first push, in its inner rows too (a single free row does not: the free slab
 breaks 5 % more than the periodic one).  So the reference is a narrow block cut across its
 whole width, and a periodic row is the inside of a wide cut, where there are no side faces.
-The next measurement: the reductions judged over the whole stroke against the six rows
-periodic across y (``row6-periodic``, 3 packings, a full model's cost each: 2.5 h a run on
-this CPU).
+Judged over the whole stroke against the six rows periodic across y (``--set
+'fidelities=["row6-periodic","slab-periodic","reference"]' --set 'judge_against="row6-periodic"'``,
+measured 2026-12-24 on the 2-core AVX2-only AMD EPYC, family 25 model 1: the row6 runs 9,602-
+10,492 s of engine wall each on one core beside one other run, 7-9 steps/s, 18,480-18,514
+particles; the three are archived whole in ``RUN_ARCHIVE``, so a fresh checkout reports them
+without rerunning), per unit width, mean ± sd, the change of the mean against row6-periodic:
+
+==========================  ==================  ==================  ==================
+per unit width              row6-periodic (3)   slab-periodic (3)   reference (3)
+==========================  ==================  ==================  ==================
+peak F_x                    13,460 ± 420 N/m    -4 %, ok            -1 %, ok
+peak abs F_z                2,882 ± 110 N/m     +3 %, ok            +0 %, ok
+cutting energy              0.049 ± 0.015 J/m   +5 %, ok            +41 %, out
+tensile breaks              6.12e7 ± 0.66e7 /m  +3 %, ok            +28 %, out
+ in columns, x faces        4.93e7 ± 0.67e7 /m  -1 %, ok            +41 %, out
+shear breaks                8.29e7 ± 0.40e7 /m  -4 %, ok            +2 %, ok
+ in columns, x faces        5.06e7 ± 0.35e7 /m  +2 %, ok            +10 %, out
+y-face bonds broken         0.9955 ± 0.0009     -4 %, ok            +0 %, ok
+removed mass                1.715e-4 kg/m       +5 %, ok            +2 %, ok
+chunk mass share            0.995 ± 0.004       -1 %, ok            -2 %, ok
+mean F_x (steady window)    12.5 ± 19 N/m       +216 %, out         +292 %, out
+mean F_z (steady window)    4.8 ± 6.7 N/m       +551 %, out         +685 %, out
+failure mode                3 brittle           3 brittle           3 brittle
+engine wall of a run        9,961 s             1,065 s             6,266 s (Zen 5)
+==========================  ==================  ==================  ==================
+
+(Every row of the periodic models is an inner row, so the inner-row breaks equal those in the
+columns and on x faces.)  The periodic slab gives the six periodic rows' answer on fourteen of
+the sixteen quantities, at a ninth of their wall time (9.4 x less on the same CPU); the two it
+misses are the steady-window means, the debris pushed after the layer has gone (0.1-0.3 % of
+the first peak, scattering by more than their mean in every model: the slab's +27 N/m on F_x
+is 0.7 combined standard errors), which the issue's rule refuses since row6's own sd (19 N/m)
+is the band.  The mean force over the whole stroke, the cutting energy / 100 µm, agrees (+5 %).
+The full model differs from the periodic rows by its free side faces: 28 % more tensile breaks
+(41 % in the columns and on x faces), 10 % more shear breaks there and 41 % more energy, with the
+same first peak, peak F_z, y faces, removed mass and chunk share.  So, by this measurement: the
+periodic slab is the inside of a wide cut at the slab's cost; the SPEC scene, a block 300 µm
+wide cut across its whole width with free sides, breaks 28 % more bonds in tension and takes 41 %
+more energy per width than that inside, and no reduction measured here (free, walled or
+periodic rows of one or two columns) reproduces those sides.  ``make ch6`` cuts the periodic
+row, and its page gives these figures beside its totals as what the row leaves out.
 """
 from __future__ import annotations
 
@@ -225,9 +272,11 @@ class FidelityConfig(Config):
     # (see studies/ch6_cutting.py)
     reference: CuttingConfig = param(CuttingConfig(nx=8, ny=6, travel_m=100e-6, vtk_every_m=0.0,
                                                    interface="weak", interface_factor=0.1))
-    fidelities: tuple[str, ...] = param(("reference", "slab-walls", "slab-periodic",
-                                         "row2-walls"),
-                                        doc="fidelities to run; 'reference' must be one")
+    # every default fidelity is archived (ARCHIVE, RUN_ARCHIVE): on a fresh checkout the set
+    # reports without a run; the walled models of the tables are a --set away
+    fidelities: tuple[str, ...] = param(("reference", "slab-periodic", "row2-periodic",
+                                         "row6-periodic"),
+                                        doc="fidelities to run; judge_against must be one")
     # seed 2 is left out: its column (7, 0) does not pack at the solid fraction 0.55 (largest
     # overlap 0.0052 of R against the packer's 0.005, in the 8 x 1 and the 8 x 6 layout alike)
     packings: tuple[int, ...] = param((0, 1, 3), doc="packing seeds of every fidelity (>= 3 "

@@ -279,8 +279,8 @@ def test_fidelity_variants_are_the_stated_reductions():
     assert one_row["broken_shear_columns_x_faces_per_m"] == pytest.approx(50 / 50e-6)
     assert math.isnan(one_row["y_face_broken_fraction"])
     extra = STUDY.design(FidelityConfig(reduced_packings=(4, 5), rerun_archived=True))
-    assert sorted(s.name for s in extra if s.name.startswith("slab-walls")) == [
-        f"slab-walls-p{k}" for k in (0, 1, 3, 4, 5)]
+    assert sorted(s.name for s in extra if s.name.startswith("slab-periodic")) == [
+        f"slab-periodic-p{k}" for k in (0, 1, 3, 4, 5)]
     assert sorted(s.name for s in extra if s.name.startswith("reference")) == [
         "reference-p0", "reference-p1", "reference-p3"]
     with pytest.raises(ConfigError, match="distinct seeds not in packings"):
