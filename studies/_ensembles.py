@@ -136,19 +136,24 @@ def ensemble_chart(page, rows: list[dict], walls: Mapping[str, float], slug: str
 def chip_histogram(ax, groups: Mapping[str, Sequence[dict]]) -> None:
     """Chip size distributions on ``ax``, one step line per group (name -> the metrics of its
     runs, each with ``chips.sizes_particles``), pooled over the group's runs and shown per
-    run, on log-spaced bins of particle counts."""
+    run, on log-spaced bins of particle counts.  Where every run gives the width of its cut
+    (``width_m``), the counts are per mm of that width, so that cuts of different widths
+    compare."""
     import numpy as np
 
+    per_mm = all("width_m" in m for runs in groups.values() for m in runs)
     for k, (name, runs) in enumerate(groups.items()):
-        sizes = np.concatenate([np.asarray(m["chips"]["sizes_particles"], float) for m in runs]
-                               or [np.zeros(0)])
-        if sizes.size:
-            ax.hist(sizes, bins=np.logspace(0, np.log10(max(sizes.max(), 2)) + 0.1, 15),
+        sizes = [np.asarray(m["chips"]["sizes_particles"], float) for m in runs]
+        weights = [np.full(s.size, 1.0 / len(runs) / (1e3 * m["width_m"] if per_mm else 1.0))
+                   for s, m in zip(sizes, runs)]
+        if sum(s.size for s in sizes):
+            pooled = np.concatenate(sizes)
+            ax.hist(pooled, bins=np.logspace(0, np.log10(max(pooled.max(), 2)) + 0.1, 15),
                     histtype="step", color=f"C{k}", label=f"{name} ({len(runs)} runs)",
-                    weights=np.full(sizes.size, 1.0 / len(runs)))
+                    weights=np.concatenate(weights))
     ax.set_xscale("log")
     ax.set_xlabel("chip size (particles)")
-    ax.set_ylabel("chips per run")
+    ax.set_ylabel("chips per run and mm of cut width" if per_mm else "chips per run")
     ax.legend(fontsize=7)
 
 

@@ -239,7 +239,11 @@ the sixteen quantities, at a ninth of their wall time (9.4 x less on the same CP
 misses are the steady-window means, the debris pushed after the layer has gone (0.1-0.3 % of
 the first peak, scattering by more than their mean in every model: the slab's +27 N/m on F_x
 is 0.7 combined standard errors), which the issue's rule refuses since row6's own sd (19 N/m)
-is the band.  The mean force over the whole stroke, the cutting energy / 100 µm, agrees (+5 %).
+is the band.  The mean force over the whole stroke, the cutting energy / 100 µm, agrees (+5 %).  The chip
+size distributions (per mm of the cut's width, the page's figure): chunks of 100 particles or
+more, which carry the layer, 193 ± 31 a run in the slab against 184 ± 19 in row6 (+5 %); single
+particles 667 ± 983 against 164 ± 131 (one slab packing sheds most of them; 0.9 combined
+standard errors apart).
 The full model differs from the periodic rows by its free side faces: 28 % more tensile breaks
 (41 % in the columns and on x faces), 10 % more shear breaks there and 41 % more energy, with the
 same first peak, peak F_z, y faces, removed mass and chunk share.  So, by this measurement: the
@@ -383,7 +387,7 @@ def _per_width(metrics: dict, cfg: CuttingConfig) -> dict:
     """Forces, broken bonds and removed mass per unit width, so that runs of different widths
     compare."""
     w = cfg.ny * cfg.column_width_m
-    out = dict(metrics)
+    out = dict(metrics, width_m=w)
     for k in ("mean_force_x", "peak_force_x", "mean_force_z", "peak_force_z"):
         if f"{k}_N" in metrics:
             out[f"{k}_N_per_m"] = metrics[f"{k}_N"] / w
@@ -632,7 +636,7 @@ def report(cfg: FidelityConfig, outcomes, page) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     chip_histogram(ax, per_width)
     page.figure(fig, "chip_sizes", "Chip size distributions, pooled over each fidelity's "
-                "packings (per run).")
+                "packings (per run and mm of the cut's width: the fidelities differ in width).")
     plt.close(fig)
     if ref_name not in archs and groups[ref_name]:
         # the judged-against ensemble as ARCHIVE keeps it: copy it there to judge later runs by it
