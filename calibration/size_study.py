@@ -12,7 +12,11 @@ three sizes or more, each on several packings:
 * Bažant's size-effect law σ_N = B f_t / sqrt(1 + W/D0) fitted to every (W, σ_N)
   (:func:`tbc_analysis.analytic.fit_size_effect`), giving K_∞ = sqrt(g/A) and
   G_f = g/(E A) with their standard errors;
-* uniaxial compression and tension at widths 60, 120, 240 µm: E, ν, UCS, T.
+* uniaxial compression and tension at widths 60, 120, 180 µm: E, ν, UCS, T.  180, not 240:
+  the largest width that fits the issue's 2-hour budget beside the 240 µm beam (measured
+  cost per run at 240 µm, 2026-12-18: compression 82 min, tension 50 min on one core, 2.2
+  core-hours of the design's 4.2; at 180 µm about 21 and 13 min by the same cost model);
+  ``widths_m=[60e-6,120e-6,240e-6]`` runs them.
 
 Next to them the classical bound of the notched beam, K ≤ 1.33 T sqrt(W) (fully
 plastic tensile ligament, :func:`yade_scripts.three_point_bend.toughness_bound_Pa_sqrt_m`)
@@ -56,9 +60,10 @@ class SizeStudyConfig(Config):
     params: str = param("tbc", doc="parameter set calibration/params/<name>.json")
     heights_m: tuple[float, ...] = param((60e-6, 120e-6, 240e-6), unit="m",
                                          doc="SENB beam heights W", gt=0.0)
-    widths_m: tuple[float, ...] = param((60e-6, 120e-6, 240e-6), unit="m",
-                                        doc="uniaxial specimen widths (height 2 x width)",
-                                        gt=0.0)
+    widths_m: tuple[float, ...] = param((60e-6, 120e-6, 180e-6), unit="m",
+                                        doc="uniaxial specimen widths (height 2 x width); the "
+                                        "largest that fits the 2-hour budget (240 um: +1.6 "
+                                        "core-hours, see the module docstring)", gt=0.0)
     seeds: tuple[int, ...] = param((1, 2, 3), doc="packing seeds at every size but the "
                                    "largest", ge=0)
     largest_seeds: int = param(1, doc="packings (the first seeds) at the largest height and "

@@ -246,8 +246,8 @@ def test_design_sizes_seeds_and_steps():
                      (120e-6, 1, 128000), (120e-6, 2, 128000), (120e-6, 3, 128000),
                      (240e-6, 1, 256000)]
     comp = [(sp.config.width_m, sp.config.steps_to_peak) for sp in specs["compression"]]
-    assert comp == [(60e-6, 5000)] * 3 + [(120e-6, 10000)] * 3 + [(240e-6, 20000)]
-    assert [sp.config.steps_to_peak for sp in specs["tension"]][-1] == 16000
+    assert comp == [(60e-6, 5000)] * 3 + [(120e-6, 10000)] * 3 + [(180e-6, 15000)]
+    assert [sp.config.steps_to_peak for sp in specs["tension"]][-1] == 12000
     for sp in specs["bend"] + specs["compression"] + specs["tension"]:
         assert sp.config.material.young_Pa == raw["young_Pa"]
         assert sp.config.material.tensile_strength_Pa == raw["tensile_strength_Pa"]
