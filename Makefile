@@ -15,13 +15,14 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
 	@sed -n '2,4p' $(ROOT)/Makefile | sed 's/^# *//'
 	@echo "  make ch3      – SPH particle impact (SPEC §4)"
 	@echo "  make ch3-convergence – ch3 plus its grid-convergence set (every V_z at dx 5/2.5/1.25/0.625 um; reuses ch3's runs)"
+	@echo "  make ch3-convergence-balsara – the same set with Balsara's switch of the artificial viscosity (own runs, reports/ch3-balsara/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
@@ -113,6 +114,13 @@ ch3: setup
 ch3-convergence: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
 	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9'
+
+# the same set with Balsara's switch of the artificial viscosity (its own runs; 47 min on the 2-core
+# AVX2-only EPYC, 2026-12-24); report under reports/ch3-balsara/
+ch3-convergence-balsara: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
+	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9' \
+	  --set 'scene.av_switch="balsara"' --reports $(ROOT)/reports/ch3-balsara
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

@@ -54,9 +54,8 @@ goal is not reached, and dx 5 µm lies outside the asymptotic range everywhere. 
   A converged crater needs an AV switch that removes the viscosity away from shocks (Balsara;
   Cullen & Dehnen), or a much finer dx.  The solver now has Balsara's switch, opt-in
   (``scene.av_switch="balsara"``; verified in tests/test_sph_av_switch.py: it keeps the Sod and
-  bar-on-wall numbers and removes 99.99 % of the AV loss of a 2D shear flow); the convergence
-  set with it is its own set of runs, not yet measured:
-  ``make ch3-convergence`` with ``--set 'scene.av_switch="balsara"'`` added to its command.
+  bar-on-wall numbers and removes 99.99 % of the AV loss of a 2D shear flow); its convergence
+  set is ``make ch3-convergence-balsara``, measured below.
 * A longer window does not cure it.  The window series (300 ns after contact, 200 m/s, measured
   the same day: 4 runs in 25 min 45 s, the 0.625 µm run 23.5 min) gives 3.90 / 4.42 / 7.09 /
   8.31 µm at dx 5 / 2.5 / 1.25 / 0.625 µm, with the sphere at rest or nearly so at the end (V_z
@@ -64,6 +63,39 @@ goal is not reached, and dx 5 µm lies outside the asymptotic range everywhere. 
   AV.  The coarse craters recover a little after 120 ns, the fine ones keep growing.
 * The fully damaged share of the JH-2 layer falls with dx (0.44 / 0.37 / 0.30 / 0.24 at 200 m/s):
   JH-2 damage has no length scale and localises as dx falls.
+
+With Balsara's switch (``make ch3-convergence-balsara``: the same 35 runs with
+``scene.av_switch="balsara"``; measured 2026-12-24 on the 2-core AVX2-only AMD EPYC, family 25
+model 1, 2 workers of 1 thread, beside the test suite for 30 of its minutes: 47 min 04 s, the
+dx 0.625 µm runs 674-782 s, the 300 ns one 1,853 s), crater depth at dx 5 / 2.5 / 1.25 / 0.625
+µm, the sphere's V_z at the end of the window:
+
+=====================  ==================================  ===========================================
+V_z, window            crater depth (µm)                   three finest: order, Richardson, GCI
+=====================  ==================================  ===========================================
+100 m/s, 120 ns        2.39 / 2.59 / 2.42 / 2.24            falls 7 % a halving: divergent (p = -0.04)
+200 m/s, 120 ns        7.58 / 7.95 / 7.95 / 8.54            oscillatory (+0.0 %, +7.5 %)
+259.8 m/s, 120 ns      9.40 / 10.64 / 12.03 / 12.17         p = 3.35, 12.18 µm, GCI 0.15 %
+300 m/s, 120 ns        10.25 / 12.78 / 14.28 / 14.40        p = 3.62, 14.41 µm, GCI 0.09 %
+200 m/s, 300 ns        8.91 / 9.40 / 9.38 / 10.02           oscillatory (-0.2 %, +6.8 %)
+=====================  ==================================  ===========================================
+
+The switch changes the crater more than the resolution did: at the production dx 2.5 µm the
+200 m/s depth is 7.95 µm against 4.97 without it (+60 %), and the alpha check gives 8.18 / 7.95
+/ 6.30 µm at alpha 0.5 / 1 / 2 (without: 6.92 / 4.97 / 4.15), so the spurious viscosity of the
+comminuted layer's shear was most of what stopped the sphere.  At 259.8 and 300 m/s the depth
+at 120 ns now meets the 5 % goal from dx 1.25 µm; but the observed order 3.4-3.6 is far above the
+scheme's (1-2), so the three finest are not yet in the asymptotic range by that test, and the
+least-squares fit over all four (Eça & Hoekstra) gives the wider U of the finest 1.55 µm (13 %)
+and 0.86 µm (6 %).  The depth is that at 120 ns after contact, not the final crater: there the
+sphere still moves down at 48-60 m/s at the fine dx.  At 200 and 100 m/s it does not converge:
+the finest step moves the depth by +7.5 % and -7 %, also with the sphere at rest (300 ns:
+V_z -1.5 to +2.4 m/s at every dx, +6.8 %).  The likely cause, not yet tested: JH-2 damage has no
+length scale and localises as dx falls (the damaged share above), so a converged slow impact
+needs a regularised damage (the fracture strain scaled with h, as a crack band does).  The crater
+area converges at 200 m/s (123.96 / 111.16 / 111.01 µm², GCI 0.002 %) and at 259.8 m/s (GCI 1.6
+%).  The production stays without the switch until its numbers (the matrix, the fits, 2D/3D)
+are redone with it; adopting it is the next step of issue 24 for ch3.
 
 The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
