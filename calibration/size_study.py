@@ -15,8 +15,10 @@ three sizes or more, each on several packings:
 * uniaxial compression and tension at widths 60, 120, 180 µm: E, ν, UCS, T.  180, not 240:
   the largest width that fits the issue's 2-hour budget beside the 240 µm beam (measured
   cost per run at 240 µm, 2026-12-18: compression 82 min, tension 50 min on one core, 2.2
-  core-hours of the design's 4.2; at 180 µm about 21 and 13 min by the same cost model);
-  ``widths_m=[60e-6,120e-6,240e-6]`` runs them.
+  core-hours of the design's 4.2; at 180 µm about 21 and 13 min by the same cost model; on
+  the AVX2-only EPYC, 2026-12-24, 32.7 and 16.5 min, the whole design 4.7 core-hours, the 240
+  µm bend alone 155 min: calibration/README.md §8); ``widths_m=[60e-6,120e-6,240e-6]`` runs
+  them.
 
 Next to them the classical bound of the notched beam, K ≤ 1.33 T sqrt(W) (fully
 plastic tensile ligament, :func:`yade_scripts.three_point_bend.toughness_bound_Pa_sqrt_m`)
