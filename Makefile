@@ -111,16 +111,16 @@ ch3: setup
 # ch3 with its grid-convergence set: the normal impact at every V_z of the design at dx 5, 2.5, 1.25
 # and 0.625 um (ratio 2, the same window after contact), and the 200 m/s impact with a 300 ns window at
 # the same dx; GCI table and speed-accuracy chart on the ch3 page (reuses ch3's runs; resumable)
+CH3_CONVERGENCE := --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
+  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9'
 ch3-convergence: setup
-	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
-	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9'
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_CONVERGENCE)
 
 # the same set with Balsara's switch of the artificial viscosity (its own runs; 47 min on the 2-core
 # AVX2-only EPYC, 2026-12-24); report under reports/ch3-balsara/
 ch3-convergence-balsara: setup
-	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
-	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'window_check_s=300e-9' \
-	  --set 'scene.av_switch="balsara"' --reports $(ROOT)/reports/ch3-balsara
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_CONVERGENCE) --set 'scene.av_switch="balsara"' \
+	  --reports $(ROOT)/reports/ch3-balsara
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

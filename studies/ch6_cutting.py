@@ -281,11 +281,9 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
         page.note("Reduced model: one row of columns periodic across y (its y faces bonded to "
                   "their images by the interface bonds), the production fidelity, judged against "
                   "the full 8 x 6 model by the packing ensembles of ch6-fidelity (see its page): "
-                  "it gives the inside of a wide cut (against the six rows of the full model "
-                  "periodic across y: first peak -4 %, tensile breaks +3 %, shear -4 %, cutting "
-                  "energy +5 %); a block cut across its whole width with free sides breaks 28 % "
-                  "more bonds in tension and takes 41 % more energy per width (see 'What this row "
-                  "leaves out' above).")
+                  "it gives the inside of a wide cut, and what it leaves out (the free side "
+                  "faces' share of the breaks and energy) is under 'What this row leaves out' "
+                  "above.")
     if scene.nx * scene.ny < 8 or scene.mass_scale > 1.0:
         page.note(f"Pipeline check: a {scene.nx} x {scene.ny}-column coating "
                   f"{scene.height_m * 1e6:g} µm thick with density scaling x{scene.mass_scale:g}, "
