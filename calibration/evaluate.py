@@ -31,8 +31,13 @@ def evaluate(cfg, ctx: RunContext) -> dict[str, Any]:
         from yade_scripts import three_point_bend as scene
     else:
         raise TypeError(f"no virtual test for a {type(cfg).__name__}")
+    from yade_scripts import checkpoint
+
     ctx.log(f"{scene.__name__} seed {getattr(cfg, 'packing_seed', '?')}")
-    res = scene.run(cfg, progress=ctx.progress)
+    res = scene.run(cfg, progress=ctx.progress, workdir=ctx.outdir,
+                    checkpoint_every_s=checkpoint.every_s_from_env(),
+                    resume_from=ctx.checkpoint_candidates(), log=ctx.log)
+    checkpoint.discard(ctx.outdir)   # the finished run's files supersede it
     hist = res.pop("history")
     np.savez_compressed(Path(ctx.outdir) / "history.npz", **hist)
     ctx.log(scene.summary_line(dict(res, history=None)))

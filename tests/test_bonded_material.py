@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import warnings
 
+import numpy as np
 import pytest
 
 pytest.importorskip("yade")
@@ -182,3 +183,76 @@ def test_negative_packing_seed_refused():
 
     with pytest.raises(ConfigError, match="packing_seed"):
         UniaxialConfig(packing_seed=-1)
+
+
+# ---------------------------------------------------------------- checkpoints of long tests
+class _Interrupt(Exception):
+    """Stands for a kill in the middle of a run (raised from the progress callback)."""
+
+
+def _interrupted_then_resumed(run, cfg, tmp_path, share: float):
+    """The whole run, a run killed at ``share`` of its records with a checkpoint at every
+    record, and a run resumed from that checkpoint."""
+    from yade_scripts import checkpoint
+
+    whole = run(cfg)
+    n_calls = int(share * len(whole["history"]["t_s"]))
+    calls = []
+
+    def stop(fraction, msg):
+        calls.append(fraction)
+        if len(calls) == n_calls:
+            raise _Interrupt
+
+    with pytest.raises(_Interrupt):
+        run(cfg, progress=stop, workdir=tmp_path / "cut", checkpoint_every_s=1e-9)
+    meta = checkpoint.read_meta(tmp_path / "cut" / "checkpoint")
+    assert 0 < meta["iteration"] < whole["steps"]
+    resumed = run(cfg, resume_from=[tmp_path / "cut"])
+    assert resumed["resumed_from_step"] is not None and resumed["resumed_from_step"] > 0
+    assert whole["resumed_from_step"] is None and whole["checkpoints"] == 0
+    assert resumed["steps"] == whole["steps"]
+    return whole, resumed
+
+
+def test_interrupted_bend_resumes_from_its_checkpoint_to_round_off(tmp_path):
+    """The size study's 240 um beam runs for hours: a kill loses at most one interval."""
+    from yade_scripts import checkpoint, three_point_bend
+
+    cfg = BendConfig(material=QUICK_MAT, height_m=60e-6, thickness_m=20e-6, steps_to_peak=3000,
+                     max_deflection_ratio=0.012)
+    whole, resumed = _interrupted_then_resumed(three_point_bend.run, cfg, tmp_path, 0.6)
+    h0, h1 = whole["history"], resumed["history"]
+    np.testing.assert_array_equal(h1["t_s"], h0["t_s"])
+    scale = np.abs(h0["load_N"]).max()
+    assert np.abs(h1["load_N"] - h0["load_N"]).max() < 1e-6 * scale
+    assert np.abs(h1["deflection_m"] - h0["deflection_m"]).max() < 1e-6 * np.abs(
+        h0["deflection_m"]).max()
+    assert resumed["peak_load_N"] == pytest.approx(whole["peak_load_N"], rel=1e-6)
+    assert abs(resumed["broken_tensile"] - whole["broken_tensile"]) <= 1
+    assert abs(resumed["broken_shear"] - whole["broken_shear"]) <= 1
+    # another configuration's checkpoint is refused, never resumed
+    other = BendConfig(material=QUICK_MAT, height_m=60e-6, thickness_m=20e-6,
+                       steps_to_peak=3100, max_deflection_ratio=0.012)
+    with pytest.raises(checkpoint.CheckpointMismatch, match="refusing to resume"):
+        three_point_bend.run(other, resume_from=[tmp_path / "cut"])
+
+
+def test_interrupted_tension_resumes_from_its_checkpoint_to_round_off(tmp_path):
+    from yade_scripts.uniaxial_tension import TensionConfig, run
+
+    cfg = TensionConfig(material=QUICK_MAT, width_m=40e-6, steps_to_peak=1500)
+    whole, resumed = _interrupted_then_resumed(run, cfg, tmp_path, 0.6)
+    h0, h1 = whole["history"], resumed["history"]
+    np.testing.assert_array_equal(h1["t_s"], h0["t_s"])
+    scale = np.abs(h0["stress_Pa"]).max()
+    assert np.abs(h1["stress_Pa"] - h0["stress_Pa"]).max() < 1e-6 * scale
+    assert resumed["peak_stress_Pa"] == pytest.approx(whole["peak_stress_Pa"], rel=1e-6)
+    assert resumed["young_Pa"] == pytest.approx(whole["young_Pa"], rel=1e-6)
+
+
+def test_checkpoints_without_a_folder_are_refused():
+    from yade_scripts import three_point_bend
+
+    with pytest.raises(ValueError, match="need a workdir"):
+        three_point_bend.run(BendConfig(material=QUICK_MAT), checkpoint_every_s=10.0)

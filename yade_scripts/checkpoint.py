@@ -37,13 +37,13 @@ import pickle
 import shutil
 import time
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 DIRNAME = "checkpoint"
 SCENE, STATE, META = "scene.yade.gz", "state.pkl", "meta.json"
 ENV_EVERY = "TBC_CHECKPOINT_EVERY_S"
 DEFAULT_EVERY_S = 300.0
-FORMAT = 1   # raise when the layout of meta.json or of a scene's state changes
+FORMAT = 2   # raise when the layout of meta.json or of a scene's state changes (2: LoopCheckpoints)
 
 
 class CheckpointMismatch(RuntimeError):
@@ -156,3 +156,76 @@ def load(path: str | Path, cfg) -> dict[str, Any]:
         raise CheckpointMismatch(f"checkpoint {path}: scene at iteration {O.iter}, meta.json "
                                  f"says {meta['iteration']} (a damaged checkpoint)")
     return {"meta": meta, "state": state}
+
+
+class LoopCheckpoints:
+    """The checkpoint bookkeeping of a scene's loading loop, written once for the scenes
+    that share it (the three-point bend, the uniaxial tests).
+
+    The loop keeps its Python state in one picklable dict ``state``; this object adds the
+    bond tracker, the wall time spent before a resume and the count of checkpoints::
+
+        ckp = LoopCheckpoints(cfg, workdir, every_s, log)
+        state = ckp.resume(resume_from) or {"sc": build(cfg), "steps": 0, ...}
+        while ...:
+            O.run(...); ...
+            ckp.maybe_save(state, state["steps"])
+        result.update(ckp.summary())
+    """
+
+    def __init__(self, cfg, workdir: str | Path | None = None, every_s: float = 0.0,
+                 log: Callable[[str], None] | None = None, t_start: float | None = None):
+        if every_s > 0 and workdir is None:
+            raise ValueError(f"{type(cfg).__name__}: checkpoints every {every_s:g} s need a "
+                             "workdir to write them in")
+        self.cfg, self.workdir, self.every_s = cfg, workdir, float(every_s)
+        self.say = log or (lambda msg: None)
+        # t_start: time.perf_counter() when this attempt began (default: now)
+        self.t_start = time.perf_counter() if t_start is None else float(t_start)
+        self.t_last = time.perf_counter()
+        self.wall_before_s = 0.0
+        self.resumed_from_step: int | None = None
+        self.count = 0
+
+    def resume(self, candidates: Iterable[str | Path], step_key: str = "steps"
+               ) -> dict[str, Any] | None:
+        """The loop state of the newest checkpoint of this configuration among
+        ``candidates`` (its scene loaded into ``O``), or None where there is none."""
+        found = find(candidates) if candidates else None
+        if found is None:
+            return None
+        import yade_scripts.bonded_material as bm
+
+        loaded = load(found, self.cfg)   # refuses another configuration's checkpoint
+        state = loaded["state"]
+        bm._TRACKER = state.pop("tracker")
+        extra = state.pop("_checkpoints")
+        self.wall_before_s, self.count = extra["wall_s"], extra["count"]
+        self.resumed_from_step = int(state[step_key])
+        self.say(f"resumed from {found} at step {self.resumed_from_step} "
+                 f"({self.wall_before_s:.0f} s of wall time before)")
+        return state
+
+    def wall_s(self) -> float:
+        """Wall time of the run over every attempt [s]."""
+        return self.wall_before_s + time.perf_counter() - self.t_start
+
+    def maybe_save(self, state: dict[str, Any], step: int) -> bool:
+        """Save ``state`` and the scene if ``every_s`` has passed since the last save."""
+        if self.every_s <= 0 or time.perf_counter() - self.t_last < self.every_s:
+            return False
+        import yade_scripts.bonded_material as bm
+
+        self.count += 1
+        wall = self.wall_s()
+        save(self.workdir, self.cfg, dict(state, tracker=bm._TRACKER,
+                                          _checkpoints={"wall_s": wall, "count": self.count}),
+             wall)
+        self.say(f"checkpoint at step {step}")
+        self.t_last = time.perf_counter()
+        return True
+
+    def summary(self) -> dict[str, Any]:
+        """``wall_s`` (every attempt), ``resumed_from_step`` and ``checkpoints`` of the run."""
+        return {"wall_s": self.wall_s(), "resumed_from_step": self.resumed_from_step,
+                "checkpoints": self.count}

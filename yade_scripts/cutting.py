@@ -655,20 +655,14 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     st = {"rec": {k: [] for k in ("t_s", "travel_m", "force_x_N", "force_z_N", "tensile",
                                   "shear")},
           "frames": 0, "step": 0, "work_in_J": 0.0, "kinetic_max_J": 0.0,
-          "dt_ratio_max": O.dt / scene["dt_limit_s"], "wall_before_s": 0.0,
-          "n_steps": n_steps, "every": every, "resumed_from_step": None,
-          "checkpoints": 0}
-    found = ck.find(resume_from) if resume_from else None
-    if found is not None:
-        loaded = ck.load(found, cfg)   # refuses another configuration's checkpoint
-        st = loaded["state"]
-        if (st["n_steps"], st["every"]) != (n_steps, every):
-            raise ck.CheckpointMismatch(f"checkpoint {found}: {st['n_steps']} steps sampled every "
-                                        f"{st['every']}, this run {n_steps} / {every}")
-        bm._TRACKER = st.pop("tracker")
-        st["resumed_from_step"] = st["step"]
-        say(f"resumed from {found} at step {st['step']} of {n_steps} "
-            f"({loaded['meta']['wall_s']:.0f} s of wall time before)")
+          "dt_ratio_max": O.dt / scene["dt_limit_s"], "n_steps": n_steps, "every": every}
+    ckp = ck.LoopCheckpoints(cfg, workdir, checkpoint_every_s, say, t_start=t_wall)
+    loaded = ckp.resume(resume_from, step_key="step")   # refuses another configuration's
+    if loaded is not None:
+        if (loaded["n_steps"], loaded["every"]) != (n_steps, every):
+            raise ck.CheckpointMismatch(f"checkpoint: {loaded['n_steps']} steps sampled every "
+                                        f"{loaded['every']}, this run {n_steps} / {every}")
+        st = loaded
     rec = st["rec"]
     # the work summed every step, where the scene has its runner (a checkpoint written before
     # it was added has not: the sampled work alone then)
@@ -679,7 +673,6 @@ def run(cfg: CuttingConfig, workdir: str | Path,
     def work_J() -> float:
         return max(st["work_in_J"], st["work_step_J"] if per_step else 0.0)
 
-    t_last_ck = time.perf_counter()
     while st["step"] < n_steps:
         k = min(every, n_steps - st["step"])
         O.run(k, True)
@@ -717,13 +710,8 @@ def run(cfg: CuttingConfig, workdir: str | Path,
             shift = np.array([-cfg.speed_m_per_s * O.time, 0.0, 0.0])
             write_frame(workdir / f"frame_{st['frames']:03d}", ids, layer.column_id, None,
                         mesh.points_m + shift, mesh.triangles)
-        if checkpoint_every_s > 0 and time.perf_counter() - t_last_ck >= checkpoint_every_s \
-                and st["step"] < n_steps:
-            st["checkpoints"] += 1
-            wall = st["wall_before_s"] + time.perf_counter() - t_wall
-            ck.save(workdir, cfg, dict(st, tracker=bm._TRACKER, wall_before_s=wall), wall)
-            say(f"checkpoint at step {st['step']} of {n_steps}")
-            t_last_ck = time.perf_counter()
+        if st["step"] < n_steps:
+            ckp.maybe_save(st, st["step"])
     bm.check_stable(ids, box_min, box_max, 0.0)
     kinetic, v_max = particle_motion(ids)
     check_energy(kinetic, work_J(), energy_floor_J, O.iter, v_max)
@@ -750,8 +738,8 @@ def run(cfg: CuttingConfig, workdir: str | Path,
         "work_step_J": st["work_step_J"] if per_step else float("nan"),
         "kinetic_max_J": max(st["kinetic_max_J"], kinetic),
         "first_contact_travel_m": gap,
-        "engine_wall_s": st["wall_before_s"] + time.perf_counter() - t_wall,
-        "resumed_from_step": st["resumed_from_step"], "checkpoints": st["checkpoints"],
+        "engine_wall_s": ckp.wall_s(), "resumed_from_step": ckp.resumed_from_step,
+        "checkpoints": ckp.count,
         "material": scene["material"],
     })
     if bm._TRACKER is not None:   # CohFrict: the tracker knows every broken pair

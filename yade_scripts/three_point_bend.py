@@ -31,7 +31,6 @@ Open in a session (runs the test with the calibrated material of
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,30 +176,41 @@ def build(cfg: BendConfig) -> dict[str, object]:
             "z0_loader": float(np.mean([O.bodies[i].state.pos[2] for i in loader]))}
 
 
-def run(cfg: BendConfig, progress=None) -> dict[str, object]:
-    """Load to failure; returns load–deflection history, P_max, K_Ic and crack counts."""
+def run(cfg: BendConfig, progress=None, *, workdir=None, checkpoint_every_s: float = 0.0,
+        resume_from: tuple | list = (), log=None) -> dict[str, object]:
+    """Load to failure; returns load–deflection history, P_max, K_Ic and crack counts.
+
+    A long bend (the 240 µm beam of the size study: hours of a core) survives a kill:
+    ``checkpoint_every_s`` > 0 saves the scene and the loop's state to
+    ``workdir/checkpoint`` every that many seconds of wall time
+    (:mod:`yade_scripts.checkpoint`), and ``resume_from`` are folders (newest first)
+    whose checkpoint of this configuration the run continues from (another
+    configuration's is refused).
+    """
     from yade import O
 
     from tbc_analysis.analytic.toughness import senb_toughness
+    from yade_scripts import checkpoint as ck
 
-    t_wall = time.perf_counter()
-    sc = build(cfg)
+    ckp = ck.LoopCheckpoints(cfg, workdir, checkpoint_every_s, log)
+    st = ckp.resume(resume_from) or {
+        "sc": build(cfg), "steps": 0, "peak": 0.0, "peak_i": 0, "raw": [],
+        "hist": {k: [] for k in ("t_s", "deflection_m", "load_N", "broken_tensile",
+                                 "broken_shear")}}
+    sc, hist, raw_hist = st["sc"], st["hist"], st["raw"]
     ids, loader, speed = sc["ids"], sc["loader"], sc["speed"]
     t_ramp = cfg.ramp_fraction * cfg.peak_deflection_guess_m / speed
     box_min = np.zeros(3)
     box_max = np.array([cfg.length_m, cfg.thickness_m, cfg.height_m])
-    hist = {k: [] for k in ("t_s", "deflection_m", "load_N", "broken_tensile", "broken_shear")}
-    peak, peak_i, steps = 0.0, 0, 0
-    raw_hist: list[float] = []
     every = cfg.record_every or max(5, int(cfg.peak_deflection_guess_m / (speed * O.dt)) // 400)
     max_steps = int(cfg.max_deflection_ratio * cfg.height_m / (speed * O.dt)) + every
-    while steps < max_steps:
+    while st["steps"] < max_steps:
         v = speed * min(1.0, O.time / t_ramp) if t_ramp > 0 else speed
         for i in loader:
             vel = O.bodies[i].state.vel
             O.bodies[i].state.vel = (vel[0], vel[1], -v)
         O.run(every, True)
-        steps += every
+        st["steps"] += every
         check_stable(ids, box_min, box_max, margin_m=0.5 * cfg.height_m,
                      dt_limit_s=sc["dt_limit"])
         # load: mean of the loader force and the support reactions (equal in equilibrium),
@@ -219,8 +229,9 @@ def run(cfg: BendConfig, progress=None) -> dict[str, object]:
         hist["load_N"].append(load)
         hist["broken_tensile"].append(bc["tensile"])
         hist["broken_shear"].append(bc["shear"])
-        if load > peak:
-            peak, peak_i = load, len(hist["t_s"]) - 1
+        if load > st["peak"]:
+            st["peak"], st["peak_i"] = load, len(hist["t_s"]) - 1
+        peak, peak_i = st["peak"], st["peak_i"]
         # failure: the load fell well below its peak after bonds broke, past the peak
         d_now, d_pk = hist["deflection_m"][-1], hist["deflection_m"][peak_i]
         if (peak > 0 and len(hist["t_s"]) - 1 > peak_i and bc["tensile"] + bc["shear"] > 0
@@ -228,7 +239,9 @@ def run(cfg: BendConfig, progress=None) -> dict[str, object]:
                      or (not cfg.whole_tail and load < 0.8 * peak and d_now > 2.5 * d_pk))):
             break
         if progress is not None:
-            progress(min(1.0, steps / max_steps), f"bend step {O.iter}")
+            progress(min(1.0, st["steps"] / max_steps), f"bend step {O.iter}")
+        ckp.maybe_save(st, st["steps"])
+    peak, peak_i = st["peak"], st["peak_i"]
     h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
     bc = bond_counts(sc["bonds0"])
     import warnings
@@ -251,7 +264,7 @@ def run(cfg: BendConfig, progress=None) -> dict[str, object]:
         "broken_tensile": int(bc["tensile"]),
         "broken_shear": int(bc["shear"]),
         "post_peak_reached": bool(peak > 0 and h["load_N"][-1] < cfg.stop_drop * peak),
-        "wall_s": time.perf_counter() - t_wall,
+        **ckp.summary(),
     }
 
 

@@ -31,9 +31,9 @@ def build(cfg: CompressionConfig):
     return build_uniaxial(cfg)
 
 
-def run(cfg: CompressionConfig, progress=None) -> dict[str, object]:
+def run(cfg: CompressionConfig, progress=None, **checkpoints) -> dict[str, object]:
     """Run the test; returns history, E, ν, UCS (``peak_stress_Pa``) and crack counts."""
-    return run_uniaxial(cfg, progress)
+    return run_uniaxial(cfg, progress, **checkpoints)  # workdir, checkpoint_every_s, ...
 
 
 if __name__ == "__main__":

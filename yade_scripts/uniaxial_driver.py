@@ -27,7 +27,6 @@ The run stops when |σ| falls below ``stop_drop`` · |σ_peak| after the peak, o
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -182,13 +181,30 @@ def build_uniaxial(cfg: UniaxialConfig) -> dict[str, object]:
                         - np.mean([O.bodies[i].state.pos[2] for i in bot]))}
 
 
-def run_uniaxial(cfg: UniaxialConfig, progress=None) -> dict[str, object]:
-    """Build and run one uniaxial test in YADE's global ``O``; returns history and results."""
+def run_uniaxial(cfg: UniaxialConfig, progress=None, *, workdir=None,
+                 checkpoint_every_s: float = 0.0, resume_from: tuple | list = (),
+                 log=None) -> dict[str, object]:
+    """Build and run one uniaxial test in YADE's global ``O``; returns history and results.
+
+    ``checkpoint_every_s`` > 0 saves the scene and the loop's state to ``workdir/checkpoint``
+    every that many seconds of wall time; ``resume_from`` are folders (newest first) whose
+    checkpoint of this configuration the run continues from
+    (:class:`yade_scripts.checkpoint.LoopCheckpoints`).
+    """
     from yade import O
 
-    t_wall = time.perf_counter()
+    try:
+        from yade_scripts import checkpoint as ck
+    except ImportError:  # pragma: no cover  (as a script in a YADE session)
+        import checkpoint as ck  # type: ignore
+
     W, H = cfg.width_m, cfg.height_m
-    sc = build_uniaxial(cfg)
+    ckp = ck.LoopCheckpoints(cfg, workdir, checkpoint_every_s, log)
+    st = ckp.resume(resume_from) or {
+        "sc": build_uniaxial(cfg), "steps": 0, "peak": 0.0, "peak_i": 0,
+        "hist": {k: [] for k in ("t_s", "strain_platen", "strain_axial", "strain_lateral",
+                                 "stress_Pa", "broken_tensile", "broken_shear")}}
+    sc, hist = st["sc"], st["hist"]
     ids, top, bot, gauge = sc["ids"], sc["top"], sc["bot"], sc["gauge"]
     sign, rate, v_end, bonds0, dt_limit = (sc["sign"], sc["rate"], sc["v_end"], sc["bonds0"],
                                            sc["dt_limit"])
@@ -196,13 +212,10 @@ def run_uniaxial(cfg: UniaxialConfig, progress=None) -> dict[str, object]:
     t_ramp = cfg.ramp_fraction * cfg.peak_strain_guess / rate
     A = W * W
     box_min, box_max = np.zeros(3), np.array([W, W, H])
-    hist = {k: [] for k in ("t_s", "strain_platen", "strain_axial", "strain_lateral",
-                            "stress_Pa", "broken_tensile", "broken_shear")}
-    peak, peak_i, steps = 0.0, 0, 0
     ended_by = ""
     every = cfg.record_every or max(5, int(cfg.peak_strain_guess / (rate * O.dt)) // 400)
     max_steps = int(cfg.max_strain / (rate * O.dt)) + every
-    while steps < max_steps:
+    while st["steps"] < max_steps:
         t = O.time
         v = v_end * min(1.0, t / t_ramp) if t_ramp > 0 else v_end
         for i in top:
@@ -210,13 +223,14 @@ def run_uniaxial(cfg: UniaxialConfig, progress=None) -> dict[str, object]:
         for i in bot:
             O.bodies[i].state.vel = (O.bodies[i].state.vel[0], O.bodies[i].state.vel[1], -sign * v)
         O.run(every, True)
-        steps += every
+        st["steps"] += every
         try:
             check_stable(ids, box_min, box_max, margin_m=W, dt_limit_s=dt_limit)
         except UnstableRun as exc:
             # fragments thrown off by a violent post-peak failure end the test; before
             # the peak (or a NaN) it is an instability and the run fails
-            if "lost" in str(exc) and peak > 0 and len(hist["t_s"]) - 1 > peak_i + 1:
+            if ("lost" in str(exc) and st["peak"] > 0
+                    and len(hist["t_s"]) - 1 > st["peak_i"] + 1):
                 ended_by = str(exc)
                 break
             raise
@@ -238,13 +252,16 @@ def run_uniaxial(cfg: UniaxialConfig, progress=None) -> dict[str, object]:
         hist["broken_tensile"].append(bc["tensile"])
         hist["broken_shear"].append(bc["shear"])
         s = sign * sigma  # positive in the loading direction
-        if s > peak:
-            peak, peak_i = s, len(hist["t_s"]) - 1
+        if s > st["peak"]:
+            st["peak"], st["peak_i"] = s, len(hist["t_s"]) - 1
+        peak, peak_i = st["peak"], st["peak_i"]
         if (peak > 0 and s < cfg.stop_drop * peak and len(hist["t_s"]) - 1 > peak_i
                 and bc["tensile"] + bc["shear"] > 0):
             break
         if progress is not None:
-            progress(min(1.0, steps / max_steps), f"{cfg.mode} step {O.iter}")
+            progress(min(1.0, st["steps"] / max_steps), f"{cfg.mode} step {O.iter}")
+        ckp.maybe_save(st, st["steps"])
+    peak, peak_i = st["peak"], st["peak_i"]
     h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
     stress_load = sign * h["stress_Pa"]
     E, nu = elastic_constants(stress_load, sign * h["strain_axial"], sign * h["strain_lateral"],
@@ -270,7 +287,7 @@ def run_uniaxial(cfg: UniaxialConfig, progress=None) -> dict[str, object]:
         "broken_shear": int(bc["shear"]),
         "post_peak_reached": reached_drop or bool(ended_by),
         "ended_by": ended_by or ("stress drop" if reached_drop else "strain limit"),
-        "wall_s": time.perf_counter() - t_wall,
+        **ckp.summary(),
     }
 
 

@@ -32,9 +32,9 @@ def build(cfg: TensionConfig):
     return build_uniaxial(cfg)
 
 
-def run(cfg: TensionConfig, progress=None) -> dict[str, object]:
+def run(cfg: TensionConfig, progress=None, **checkpoints) -> dict[str, object]:
     """Run the test; returns history, tensile strength (``peak_stress_Pa``) and cracks."""
-    return run_uniaxial(cfg, progress)
+    return run_uniaxial(cfg, progress, **checkpoints)  # workdir, checkpoint_every_s, ...
 
 
 if __name__ == "__main__":
