@@ -15,8 +15,9 @@ Flow of :func:`calibrate`:
 2. **Verify** at the final point: the notched three-point bend on every seed
    (K_Ic, measured and reported, not tuned: issue #23), the quasi-static check
    (every test on the ``rate_seeds`` packings, >= 5, at the calibration rate and at
-   half of it: the paired mean difference of the peaks must lie within two standard
-   errors, :mod:`calibration.quasi_static`), and the particle-size sensitivity
+   half of it: the change of the mean peak must lie within two standard errors of that
+   mean, and the rate effect paired by packing is reported beside it,
+   :mod:`calibration.quasi_static`), and the particle-size sensitivity
    (every test with a coarser radius, specimen scaled with it).
 3. **Write** ``calibration/params/<name>.json`` and the report
    ``reports/calibration/index.html`` (:mod:`calibration.report`).
@@ -316,7 +317,9 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
                           "peaks_half": half_p, "n": chk.n, "mean_full": chk.mean_full,
                           "mean_half": chk.mean_half, "mean_difference": chk.mean_difference,
                           "se_difference": chk.se_difference, "relative_change":
-                          chk.relative_change, "z": chk.z, "passed": chk.passed}
+                          chk.relative_change, "z": chk.z, "se_mean_full": chk.se_mean_full,
+                          "z_mean": chk.z_mean, "passed": chk.passed,
+                          "resolved": chk.resolved}
     size = {}
     if coarse:
         cc, ct, cb = (res[coarse[k].run_id] for k in ("compression", "tension", "bend"))

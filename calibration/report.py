@@ -10,6 +10,7 @@ measured for the choice of law; and the wall time.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -177,22 +178,29 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
         rrows, ok = [], True
         for kind, c in summary["rate_check"].items():
             ok &= bool(c["passed"])
+            se_m = c.get("se_mean_full", math.nan)   # summaries before 2026-12-24 lack it
             rrows.append([kind, c["n"], f"{c['mean_full']:.4g}", f"{c['mean_half']:.4g}",
-                          f"{100 * c['relative_change']:+.2f} %",
+                          f"{100 * c['relative_change']:+.2f} %", f"{se_m:.2g}",
+                          f"{c['mean_difference'] / se_m:+.2f}" if se_m > 0 else "–",
+                          "yes" if c["passed"] else "NO",
                           f"{c['mean_difference']:+.3g} ± {c['se_difference']:.2g}",
-                          f"{c['z']:+.2f}", "yes" if c["passed"] else "NO"])
+                          f"{c['z']:+.2f}", "yes" if abs(c["z"]) >= 2 else "no"])
         page.text("A test is quasi-static when halving its loading rate changes the mean peak "
-                  "over the packings by less than two standard errors of the paired "
-                  "differences (calibration/quasi_static.py): a rate effect smaller than the "
-                  "packings' scatter cannot be measured with them, and a per-specimen threshold "
-                  "cannot be resolved (one specimen's peak moves by several per cent with any "
-                  "change of its loading history).")
+                  "over the packings by less than two standard errors of that mean (issue #23; "
+                  "calibration/quasi_static.py): the calibrated property is then the same at "
+                  "either rate to its own uncertainty.  Beside it, the rate effect measured "
+                  "paired by packing (the same packing at both rates, so their scatter "
+                  "cancels): a resolved effect (|z| >= 2) is real, and its size says whether "
+                  "it matters.")
         page.table("Mean peak over the packings at the calibration rate and at half of it "
-                   "(stress in Pa, load in N; difference ± one standard error)",
+                   "(stress in Pa, load in N): the change against the standard error of the "
+                   "mean peak (the verdict), and the paired rate effect ± one standard error",
                    ["test", "packings", "mean peak", "mean peak at half rate", "change",
-                    "difference ± SE", "z = d / SE", "|z| < 2"], rrows, "rate_check.csv")
+                    "SE of the mean peak", "change / SE", "quasi-static (|.| < 2)",
+                    "paired effect ± SE", "z = d / SE_d", "effect resolved"], rrows,
+                   "rate_check.csv")
         if not ok:
-            page.fail("halving the loading rate moved a mean peak by two standard errors or "
+            page.fail("halving the loading rate moved a mean peak by two standard errors of that mean or "
                       "more: that test is not quasi-static at the calibration rate (more steps "
                       "to the peak: steps_compression / steps_tension / steps_bend)")
         page.metrics["rate_check_ok"] = bool(ok)

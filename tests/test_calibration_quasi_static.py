@@ -19,32 +19,49 @@ def test_paired_hand_values_pass():
     r = quasi_static_check(FULL, half)
     assert r.mean_difference == pytest.approx(1.0e6, rel=1e-12)
     assert r.se_difference == pytest.approx(math.sqrt(12.5 / 5) * 1e6, rel=1e-12)
-    assert r.passed and r.n == 5
+    assert r.passed and not r.resolved and r.n == 5
     assert r.relative_change == pytest.approx(1.0 / 509.4, rel=1e-9)
     # the same SE as scipy's paired t statistic: t = d / SE
     assert r.z == pytest.approx(stats.ttest_rel(half, FULL).statistic, rel=1e-12)
 
 
-def test_paired_systematic_shift_fails():
-    # every packing +6 MPa +- 1: mean 6, SE = sd(5,7,6,6.5,5.5)/sqrt5 = 0.79/2.236 = 0.354
+def test_the_verdict_is_against_the_standard_error_of_the_mean_peak():
+    # FULL: sd = sqrt(325.2/4) = 9.017 MPa, SE of the mean = 4.032 MPa, 2 SE = 8.065 MPa
+    se_m = np.std(FULL, ddof=1) / math.sqrt(5)
+    assert quasi_static_check(FULL, FULL).se_mean_full == pytest.approx(se_m, rel=1e-12)
+    assert se_m == pytest.approx(math.sqrt(325.2 / 4 / 5) * 1e6, rel=1e-9)
+    # every packing +6 MPa +- 1: a resolved effect (SE_d = 0.354 MPa, z = 17) that is
+    # smaller than the mean peak is known to (6 < 8.07 MPa): quasi-static by the rule
     half = FULL + np.array([5.0, 7.0, 6.0, 6.5, 5.5]) * 1e6
     r = quasi_static_check(FULL, half)
     assert r.mean_difference == pytest.approx(6.0e6, rel=1e-12)
     assert r.se_difference == pytest.approx(np.std([5, 7, 6, 6.5, 5.5], ddof=1) / math.sqrt(5)
                                             * 1e6, rel=1e-12)
-    assert not r.passed and r.z > 2
+    assert r.passed and r.resolved and r.z > 2
+    assert r.z_mean == pytest.approx(6.0e6 / se_m, rel=1e-12)
+    assert "quasi-static; rate effect" in r.text(1e-6, "MPa") and "resolved" in r.text()
+    # +9 MPa: beyond 2 SE of the mean peak, not quasi-static
+    r = quasi_static_check(FULL, FULL + np.array([8.0, 10.0, 9.0, 9.5, 8.5]) * 1e6)
+    assert not r.passed and r.resolved
     assert "NOT quasi-static" in r.text(1e-6, "MPa")
+    # a scatter of the paired changes larger than the shift: passes, effect not resolved
+    r = quasi_static_check(FULL, FULL + np.array([3.0, -4.0, 2.0, -1.0, 5.0]) * 1e6)
+    assert r.passed and not r.resolved
 
 
 def test_the_two_standard_error_boundary():
-    """A shift just over 2 SE fails, just under it passes."""
+    """A change of the mean just over 2 SE of the mean peak fails, just under it passes."""
     noise = np.array([1.0, -1.0, 0.5, -0.5, 0.0]) * 1e6
-    se = np.std(noise, ddof=1) / math.sqrt(5)
-    assert not quasi_static_check(FULL, FULL + noise + 2.001 * se).passed
-    assert quasi_static_check(FULL, FULL + noise + 1.999 * se).passed
-    # identical peaks: no change at all passes; a constant non-zero shift (SE = 0) fails
-    assert quasi_static_check(FULL, FULL).passed
-    assert not quasi_static_check(FULL, FULL + 1.0).passed
+    se_m = np.std(FULL, ddof=1) / math.sqrt(5)
+    assert not quasi_static_check(FULL, FULL + noise + 2.001 * se_m).passed
+    assert quasi_static_check(FULL, FULL + noise + 1.999 * se_m).passed
+    # the paired effect is resolved beyond 2 SE of the paired differences
+    se_d = np.std(noise, ddof=1) / math.sqrt(5)
+    assert quasi_static_check(FULL, FULL + noise + 2.001 * se_d).resolved
+    assert not quasi_static_check(FULL, FULL + noise + 1.999 * se_d).resolved
+    # identical peaks: no change and nothing resolved; a constant shift (SE_d = 0) is resolved
+    assert quasi_static_check(FULL, FULL).passed and not quasi_static_check(FULL, FULL).resolved
+    assert quasi_static_check(FULL, FULL + 1.0).resolved
 
 
 def test_unpaired_uses_welch_standard_error():
@@ -53,8 +70,9 @@ def test_unpaired_uses_welch_standard_error():
     se = math.sqrt(FULL.var(ddof=1) / 5 + half.var(ddof=1) / 6)
     assert r.se_difference == pytest.approx(se, rel=1e-12)
     assert r.z == pytest.approx(stats.ttest_ind(half, FULL, equal_var=False).statistic, rel=1e-12)
-    assert r.passed == (abs(half.mean() - FULL.mean()) < 2 * se)
-    assert not r.passed  # +17.4 MPa against SE 6.1 MPa
+    assert r.resolved == (abs(half.mean() - FULL.mean()) >= 2 * se)
+    assert r.resolved  # +17.4 MPa against SE 6.1 MPa
+    assert not r.passed  # and beyond 2 SE of the mean peak (8.07 MPa)
 
 
 @pytest.mark.parametrize("full, half, kw, match", [
@@ -67,10 +85,15 @@ def test_bad_inputs_refused(full, half, kw, match):
         quasi_static_check(full, half, **kw)
 
 
-def test_false_alarm_rate_of_a_rate_independent_test():
-    """With no rate effect at all, |d| >= 2 SE (a t statistic of 4 dof beyond 2) happens
-    with probability 2 (1 - F_t4(2)) = 11.6 %: the simulated rate matches it."""
+def test_false_alarm_rates_of_a_rate_independent_test():
+    """With no rate effect at all (paired noise of sd 5 MPa), a resolved effect (|d| >= 2 SE_d,
+    a t statistic of 4 dof beyond 2) happens with probability 2 (1 - F_t4(2)) = 11.6 %; a
+    failed verdict needs |d| >= 2 SE_m = 8.07 MPa of a mean of sd 5/sqrt(5) MPa: 2 Phi(-3.61)
+    = 0.03 %.  The simulated rates match both."""
     rng = np.random.default_rng(5)
-    fails = sum(not quasi_static_check(FULL, FULL + rng.normal(0, 5e6, 5)).passed
-                for _ in range(20000))
-    assert fails / 20000 == pytest.approx(2 * stats.t.sf(2.0, 4), abs=0.01)
+    checks = [quasi_static_check(FULL, FULL + rng.normal(0, 5e6, 5)) for _ in range(20000)]
+    resolved = sum(c.resolved for c in checks) / 20000
+    failed = sum(not c.passed for c in checks) / 20000
+    assert resolved == pytest.approx(2 * stats.t.sf(2.0, 4), abs=0.01)
+    se_m = np.std(FULL, ddof=1) / math.sqrt(5)
+    assert failed == pytest.approx(2 * stats.norm.sf(2 * se_m / (5e6 / math.sqrt(5))), abs=0.001)

@@ -35,7 +35,10 @@ def test_quick_mode_end_to_end(tmp_path):
         assert c["n"] == len(cfg.rate_seeds) >= 5
         assert c["mean_difference"] == pytest.approx(d.mean())
         assert c["se_difference"] == pytest.approx(d.std(ddof=1) / np.sqrt(d.size))
-        assert c["passed"] == (abs(d.mean()) < 2 * c["se_difference"])
+        se_m = np.std(c["peaks_full"], ddof=1) / np.sqrt(d.size)
+        assert c["se_mean_full"] == pytest.approx(se_m)
+        assert c["passed"] == (abs(d.mean()) < 2 * se_m)
+        assert c["resolved"] == (abs(d.mean()) >= 2 * c["se_difference"])
     assert summary["size_check"]["radius_m"] == [5e-6, 10e-6] or \
         tuple(summary["size_check"]["radius_m"]) == (5e-6, 10e-6)
     html = (tmp_path / "rep" / "calibration-quick" / "index.html").read_text()
@@ -50,8 +53,8 @@ def test_halving_the_rate_changes_the_mean_peak_by_less_than_two_standard_errors
     (at the start point of the optimisation, seed 1 moved +6.6 % on halving the rate; at
     the calibrated point of 2026-12-13 the mean of three packings moved +5.2 % in
     compression while 20,000 and 40,000 steps gave 495.7 and 510.9 MPa: scatter without a
-    trend), so the criterion is statistical: the paired mean difference over the packings
-    within two standard errors (calibration/quasi_static.py).
+    trend), so the criterion is statistical: the change of the mean peak over the packings
+    within two standard errors of that mean (calibration/quasi_static.py).
     """
     from calibration import load_params
     from calibration.harness import CalibrationConfig
