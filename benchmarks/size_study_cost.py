@@ -10,7 +10,9 @@
    hundred steps without records: CPU seconds per particle-step at that size.
 3. A full run costs  N (c_step(size) x ratio x steps_to_peak + c_record x records),
    records = 400 x ratio, with the ratio and c_record of its test at the reference
-   size; the design total is that summed over its runs (seeds per size as designed).
+   size (for a bend stopped once its peak is confirmed, the largest beam by default,
+   those of a reference beam stopped the same way); the design total is that summed
+   over its runs (seeds per size as designed).
 
 Writes ``benchmarks/results/size_study_cost-<UTC time>.json``.
 """
@@ -31,6 +33,7 @@ def main() -> int:
     from yade import O
 
     from calibration.size_study import design, size_config
+    from tbcrun.config import replace
     from yade_scripts import three_point_bend as tpb
     from yade_scripts import uniaxial_compression, uniaxial_tension
     from yade_scripts.uniaxial_driver import build_uniaxial
@@ -40,16 +43,23 @@ def main() -> int:
     specs = design(cfg)
     scene = {"bend": tpb, "compression": uniaxial_compression, "tension": uniaxial_tension}
     ref = {}
-    for test in ("bend", "compression", "tension"):
+    # a bend stopped once its peak is confirmed (the largest beam: whole_tail False) has its
+    # own steps ratio, measured on a reference beam stopped the same way
+    early = any(not s.config.whole_tail for s in specs["bend"])
+    for key in ("bend", "bend-early", "compression", "tension"):
+        if key == "bend-early" and not early:
+            continue
+        test = key.split("-")[0]
         sp = next(s for s in specs[test] if s.seed == cfg.seeds[0] and math_eq(
             _size(test, s.config), cfg.reference_size_m))
+        c = replace(sp.config, whole_tail=False) if key == "bend-early" else sp.config
         t0 = time.process_time()
-        res = scene[test].run(sp.config)
+        res = scene[test].run(c)
         cpu = time.process_time() - t0
-        ref[test] = {"cpu_s": cpu, "steps": res["steps"], "particles": res["n_particles"],
-                     "steps_to_peak": sp.config.steps_to_peak,
-                     "ratio": res["steps"] / sp.config.steps_to_peak}
-        print(test, ref[test], flush=True)
+        ref[key] = {"cpu_s": cpu, "steps": res["steps"], "particles": res["n_particles"],
+                    "steps_to_peak": c.steps_to_peak,
+                    "ratio": res["steps"] / c.steps_to_peak}
+        print(key, ref[key], flush=True)
     rows = []
     seen = set()
     for test in ("bend", "compression", "tension"):
@@ -69,21 +79,23 @@ def main() -> int:
             O.run(steps, True)
             c_step = (time.process_time() - t0) / (n * steps)
             rows.append({"test": test, "size_m": size, "particles": n,
+                         "ref": ("bend-early" if test == "bend" and not sp.config.whole_tail
+                                 else test),
                          "interactions": len(O.interactions), "timed_steps": steps,
                          "cpu_s_per_particle_step": c_step,
                          "steps_to_peak": sp.config.steps_to_peak,
                          "runs": sum(1 for s in specs[test]
                                      if math_eq(_size(test, s.config), size))})
             print(rows[-1], flush=True)
-    for test, r in ref.items():
-        row = next(x for x in rows if x["test"] == test and math_eq(x["size_m"],
-                                                                    cfg.reference_size_m))
+    for key, r in ref.items():
+        row = next(x for x in rows if x["test"] == key.split("-")[0]
+                   and math_eq(x["size_m"], cfg.reference_size_m))
         records = 400 * r["ratio"]
         engine = row["cpu_s_per_particle_step"] * r["particles"] * r["steps"]
         r["cpu_s_per_particle_record"] = max(0.0, r["cpu_s"] - engine) / (r["particles"] * records)
     total = 0.0
     for row in rows:
-        r = ref[row["test"]]
+        r = ref[row["ref"]]
         steps = r["ratio"] * row["steps_to_peak"]
         row["run_cpu_s"] = row["particles"] * (row["cpu_s_per_particle_step"] * steps
                                                + r["cpu_s_per_particle_record"] * 400 * r["ratio"])
@@ -96,7 +108,8 @@ def main() -> int:
           f"free cores >= {max(total / 2, longest) / 3600:.2f} h", flush=True)
     write_result("size_study_cost", {
         "config": {"seeds": list(cfg.seeds), "largest_seeds": cfg.largest_seeds,
-                   "heights_m": list(cfg.heights_m), "widths_m": list(cfg.widths_m)},
+                   "heights_m": list(cfg.heights_m), "widths_m": list(cfg.widths_m),
+                   "largest_bend_whole_tail": cfg.largest_bend_whole_tail},
         "reference_runs": ref, "rows": rows, "total_cpu_s": total, "longest_run_cpu_s": longest,
         "two_core_wall_s_lower_bound": max(total / 2, longest),
         "load_before": load0, "load_after": os.getloadavg()})

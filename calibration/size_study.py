@@ -88,6 +88,11 @@ class SizeStudyConfig(Config):
     bend_whole_tail: bool = param(True, doc="run each bend through its softening tail (to "
                                   "bend_stop_drop); False: the calibration's earlier stop "
                                   "(P < 0.8 P_max beyond 2.5 x the peak deflection)")
+    largest_bend_whole_tail: bool = param(False, doc="the tallest beam too runs through its "
+                                          "tail; False: it stops once its peak is confirmed, "
+                                          "as in the calibration (its K and sigma_N are what the "
+                                          "size-effect fit needs; its work of fracture is then a "
+                                          "lower bound, the tail 1.5 h of a core at 240 um)")
     quick: bool = param(False, doc="quick mode (small sizes, few steps: tests and demos)")
 
     def validate(self) -> None:
@@ -151,7 +156,8 @@ def design(cfg: SizeStudyConfig, fraction: float = 1.0, seeds: tuple[int, ...] |
                            notch_ratio=cfg.notch_ratio, packing_seed=s,
                            steps_to_peak=_steps(cfg, cfg.steps_bend, W, fraction),
                            stop_drop=cfg.bend_stop_drop,
-                           whole_tail=cfg.bend_whole_tail)
+                           whole_tail=cfg.bend_whole_tail and (
+                               cfg.largest_bend_whole_tail or W != max(cfg.heights_m)))
             out["bend"].append(RunSpec(f"bend-W{_um(W)}um{tag}-s{s}", c, seed=s,
                                        cost=(W / ref) ** 3 * cfg.steps_bend / 5000 * fraction))
     for w in cfg.widths_m:
@@ -187,10 +193,17 @@ def analyse(cfg: SizeStudyConfig, bends: list[dict[str, Any]], uniaxial: list[di
 
     a_w = cfg.notch_ratio
     b = cfg.bend_thickness_m
-    points = []
+    points, curves = [], []
     for r in bends:
         W = float(r["height_m"])
         wof = work_of_fracture(r["deflection_m"], r["load_N"], b, W, a_w * W)
+        # the record as sigma_N against deflection / W, thinned to <= 300 points (the figure)
+        d, P = np.asarray(r["deflection_m"], float), np.asarray(r["load_N"], float)
+        keep = np.unique(np.linspace(0, len(d) - 1, min(len(d), 300)).astype(int)) if len(d) else []
+        curves.append({"height_m": W, "seed": int(r["seed"]),
+                       "deflection_over_W": (d[keep] / W).tolist(),
+                       "nominal_stress_Pa": [senb_nominal_strength(max(float(x), 0.0), 4.0 * W,
+                                                                   b, W) for x in P[keep]]})
         points.append({"height_m": W, "seed": int(r["seed"]), "peak_load_N": r["peak_load_N"],
                        "toughness_Pa_sqrt_m": r["toughness_Pa_sqrt_m"],
                        "nominal_strength_Pa": senb_nominal_strength(r["peak_load_N"], 4.0 * W,
@@ -230,7 +243,8 @@ def analyse(cfg: SizeStudyConfig, bends: list[dict[str, Any]], uniaxial: list[di
              "k_inf_Pa_sqrt_m": fit.k_inf_Pa_sqrt_m, "k_inf_se_Pa_sqrt_m": fit.k_inf_se_Pa_sqrt_m,
              "fracture_energy_J_m2": fit.fracture_energy_J_m2,
              "fracture_energy_se_J_m2": fit.fracture_energy_se_J_m2}
-    return {"points": points, "table": table, "uniaxial": {str(k): v for k, v in uni.items()},
+    return {"points": points, "curves": curves, "table": table,
+            "uniaxial": {str(k): v for k, v in uni.items()},
             "fit": fit_d, "calibrated_T_Pa": calibrated_T_Pa,
             "verdict": verdict(fit_d, calibrated_T_Pa, cfg.notch_ratio)}
 
@@ -421,6 +435,12 @@ def write_report(summary: dict[str, Any], reports_root: str | Path) -> Path:
         f"size (seeds {', '.join(map(str, cfg.seeds))}); steps to the peak in proportion to the "
         f"size ({cfg.steps_bend} bend, {cfg.steps_compression} compression, "
         f"{cfg.steps_tension} tension at {cfg.reference_size_m * 1e6:g} um)."
+        + ((f" Each bend runs through its softening tail (until P < {cfg.bend_stop_drop:g} "
+            "P_max or 2 % of W of deflection)"
+            + ("." if cfg.largest_bend_whole_tail else
+               f" but the tallest ({max(cfg.heights_m) * 1e6:g} um), which stops once its peak "
+               "is confirmed (P < 0.8 P_max beyond 2.5 x its deflection): its G_F is a lower "
+               "bound.")) if cfg.bend_whole_tail else "")
         + (" Quick mode: far from quasi-static, numbers for tests only." if cfg.quick else ""))
     page.heading("Toughness against beam height")
     page.text(f"**{summary['verdict']}**")
@@ -503,6 +523,26 @@ def write_report(summary: dict[str, Any], reports_root: str | Path) -> Path:
                 "ligament bound with the calibrated T, K_inf and the target. Right: E, UCS, T, ν "
                 "against the uniaxial specimen width (mean ± sd over packings).")
     plt.close(fig)
+    curves = summary.get("curves", [])
+    if curves:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        heights = sorted({c["height_m"] for c in curves})
+        for c in curves:
+            k = heights.index(c["height_m"])
+            ax.plot(np.asarray(c["deflection_over_W"]) * 100,
+                    np.asarray(c["nominal_stress_Pa"]) / 1e6, c=f"C{k}", lw=1,
+                    label=f"W = {c['height_m'] * 1e6:g} um" if c["seed"] == min(
+                        x["seed"] for x in curves if x["height_m"] == c["height_m"]) else None)
+        ax.set(xlabel="loader deflection / W (%)",
+               ylabel="3 P S / (2 b W^2) (MPa)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        page.figure(fig, "load_deflection", "Load against deflection of every beam, both scaled "
+                    "for similar beams (nominal stress against deflection over height), one line "
+                    "a packing: geometrically similar beams of a size-independent material would "
+                    "lie on one curve; the peak falling with W is the size effect, the area under "
+                    "a curve the work of fracture.")
+        plt.close(fig)
     page.heading("Uniaxial properties against specimen size")
     page.table("Compression (E, ν, UCS) and tension (T), mean ± sd over packings",
                ["width (um)", "n", "E (GPa)", "ν", "UCS (MPa)", "T (MPa)", "UCS/T"],

@@ -256,3 +256,8 @@ def test_design_sizes_seeds_and_steps():
     # the longest runs first: the 240 um tests carry the highest cost
     assert max(specs["bend"], key=lambda sp: sp.cost).config.height_m == 240e-6
     assert len(design(size_config(largest_seeds=0))["bend"]) == 9
+    # every beam but the tallest runs through its softening tail (the work of fracture); the
+    # tallest stops once its peak is confirmed unless asked
+    assert [sp.config.whole_tail for sp in specs["bend"]] == [True] * 6 + [False]
+    assert all(sp.config.whole_tail for sp in
+               design(size_config(largest_bend_whole_tail=True))["bend"])
