@@ -131,6 +131,19 @@ def quick_config(**over: Any) -> CalibrationConfig:
 
 
 # ------------------------------------------------------------------ parameters
+def _kept_size_effect(name: str, material: MaterialConfig, params_dir=None):
+    """The size study's block of the parameter file being replaced, where that file holds the
+    same material (the size effect was measured on it); a fresh block otherwise."""
+    from .params import SizeEffect, load_params
+
+    path = (Path(params_dir) / f"{name}.json") if params_dir else name
+    try:
+        old = load_params(path)
+    except ConfigError:
+        return SizeEffect()
+    return old.size_effect if to_dict(old.material) == to_dict(material) else SizeEffect()
+
+
 def to_vector(m: MaterialConfig) -> np.ndarray:
     return np.log([m.young_Pa, m.stiffness_ratio, m.tensile_strength_Pa,
                    m.cohesion_Pa / m.tensile_strength_Pa])
@@ -361,7 +374,8 @@ def calibrate(cfg: CalibrationConfig, *, results_root: str | Path = "results",
         yade_version=yade_version(), quick=cfg.quick,
         all_targets_met=all(getattr(achieved, t.key).within_tolerance for t in TUNED),
         wall_time_s=round(wall, 1),
-        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        size_effect=_kept_size_effect(cfg.name, final, params_dir))
     ppath = write_params(params, (Path(params_dir) / f"{cfg.name}.json") if params_dir else None)
     summary = {"config": to_dict(cfg), "history": history, "properties": props,
                "rate_check": rate, "size_check": size, "dropped_ucs": dropped_ucs,

@@ -9,8 +9,9 @@ load_params`` keep working.
 from __future__ import annotations
 
 from yade_scripts.params_file import (PARAMS_DIR, Achieved, AchievedProperty, CalibratedParams,
-                                      SpecimenSizes, load_params, params_from_mapping,
+                                      SizeEffect, SpecimenSizes, load_params, params_from_mapping,
                                       params_input, params_path, write_params)
 
-__all__ = ["PARAMS_DIR", "Achieved", "AchievedProperty", "CalibratedParams", "SpecimenSizes",
-           "load_params", "params_from_mapping", "params_input", "params_path", "write_params"]
+__all__ = ["PARAMS_DIR", "Achieved", "AchievedProperty", "CalibratedParams", "SizeEffect",
+           "SpecimenSizes", "load_params", "params_from_mapping", "params_input", "params_path",
+           "write_params"]

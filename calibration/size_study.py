@@ -300,8 +300,10 @@ def _collect(cfg: SizeStudyConfig, specs: dict[str, list[RunSpec]], runner) -> t
 
 def run_size_study(cfg: SizeStudyConfig, *, results_root: str | Path = "results",
                    reports_root: str | Path = "reports", executor: str = "processes",
-                   workers: int | None = None, stream=None) -> dict[str, Any]:
-    """Run (or resume) the size study; write ``reports/<study>/`` and ``summary.json``."""
+                   workers: int | None = None, stream=None,
+                   write_params_file: bool = True) -> dict[str, Any]:
+    """Run (or resume) the size study; write ``reports/<study>/`` and ``summary.json``, and
+    (not in quick mode) the ``size_effect`` block of the parameter file it measured."""
     from .harness import Runner
 
     stream = stream or sys.stderr
@@ -316,6 +318,7 @@ def run_size_study(cfg: SizeStudyConfig, *, results_root: str | Path = "results"
     walls = {sp.run_id: float((runner.folder(sp).meta or {}).get("wall_time_s") or 0.0)
              for k in specs for sp in specs[k]}
     summary.update({"config": to_dict(cfg), "params_file": prm.name, "study": cfg.study,
+                    "material": to_dict(prm.material),
                     "results_root": str(results_root), "wall_time_s": time.perf_counter() - t0,
                     "run_time_s": walls, "evaluations_computed": runner.computed,
                     "evaluations_reused": runner.reused,
@@ -324,9 +327,58 @@ def run_size_study(cfg: SizeStudyConfig, *, results_root: str | Path = "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     summary["report"] = str(write_report(summary, reports_root))
+    if not cfg.quick and write_params_file:
+        path = record_in_params(cfg, summary)
+        print(f"[{cfg.study}] toughness against height written into {path}", file=stream,
+              flush=True)
     print(f"[{cfg.study}] done in {summary['wall_time_s']:.0f} s ({runner.computed} computed, "
           f"{runner.reused} reused): {summary['report']}", file=stream, flush=True)
     return summary
+
+
+def size_effect_block(summary: dict[str, Any]):
+    """The parameter file's ``size_effect`` block from a size study's summary."""
+    import datetime as _dt
+
+    from .params import SizeEffect
+
+    fit, table = summary["fit"], summary["table"]
+
+    def num(x: float) -> float:
+        return float(x) if math.isfinite(x) else 0.0
+
+    return SizeEffect(
+        measured=True, heights_m=tuple(r["height_m"] for r in table),
+        packings=tuple(int(r["n"]) for r in table),
+        toughness_Pa_sqrt_m=tuple(num(r["toughness_Pa_sqrt_m"][0]) for r in table),
+        toughness_sd_Pa_sqrt_m=tuple(num(r["toughness_Pa_sqrt_m"][1]) for r in table),
+        bound_Pa_sqrt_m=tuple(num(r["bound_calibrated_T_Pa_sqrt_m"]) for r in table),
+        work_of_fracture_J_m2=tuple(num(r["work_of_fracture_J_m2"][0]) for r in table),
+        final_load_fraction=tuple(max(0.0, num(r["final_load_fraction"][0])) for r in table),
+        resolved=bool(fit["resolved"]),
+        k_inf_Pa_sqrt_m=num(fit["k_inf_Pa_sqrt_m"]) if fit["resolved"] else 0.0,
+        k_inf_se_Pa_sqrt_m=num(fit["k_inf_se_Pa_sqrt_m"]) if fit["resolved"] else 0.0,
+        fracture_energy_J_m2=num(fit["fracture_energy_J_m2"]) if fit["resolved"] else 0.0,
+        fracture_energy_se_J_m2=num(fit["fracture_energy_se_J_m2"]) if fit["resolved"] else 0.0,
+        d0_m=num(fit["d0_m"]) if fit["resolved"] else 0.0,
+        target_Pa_sqrt_m=TARGET_TOUGHNESS_Pa_sqrt_m, verdict=summary["verdict"],
+        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+
+
+def record_in_params(cfg: SizeStudyConfig, summary: dict[str, Any]) -> Path:
+    """Write the size study's block into ``calibration/params/<cfg.params>.json``, whose
+    material it measured (refused if the file now holds another material)."""
+    from .params import load_params, params_path, write_params
+    from tbcrun.config import replace
+
+    prm = load_params(cfg.params)
+    measured = summary.get("material")
+    if measured is not None and to_dict(prm.material) != measured:
+        raise ConfigError(f"parameter file {params_path(cfg.params)} holds another material than "
+                          "the size study measured (a calibration ran since): run the size study "
+                          "again")
+    return write_params(replace(prm, size_effect=size_effect_block(summary)),
+                        params_path(cfg.params))
 
 
 def estimate_cost(cfg: SizeStudyConfig, fraction: float = 1 / 64, *,

@@ -323,3 +323,27 @@ def test_a_run_is_not_reused_once_its_calibrated_material_changed(tmp_path):
         assert run_id() != first
         # a scene that reads no file keeps the identity it had before inputs existed
         assert "inputs" not in RunSpec("r", cls(params="")).record()
+
+
+def test_a_calibration_keeps_the_size_effect_of_its_own_material_only(tmp_path):
+    """The size study's block of a parameter file survives a calibration that lands on the
+    same material, and is reset where the material changed (it was measured on the old one);
+    a size_effect block with one value missing is refused by name."""
+    from calibration.harness import _kept_size_effect
+    from calibration.params import CalibratedParams, SizeEffect, params_from_mapping, write_params
+    from tbcrun.config import replace
+
+    block = SizeEffect(measured=True, heights_m=(60e-6, 120e-6), packings=(3, 3),
+                       toughness_Pa_sqrt_m=(0.19e6, 0.25e6), toughness_sd_Pa_sqrt_m=(0.09e6, 0.05e6),
+                       bound_Pa_sqrt_m=(0.23e6, 0.325e6), work_of_fracture_J_m2=(2.0, 2.5),
+                       final_load_fraction=(0.3, 0.25), verdict="No.")
+    base = replace(CalibratedParams(name="set"), size_effect=block)
+    write_params(base, tmp_path / "set.json")
+    assert _kept_size_effect("set", base.material, tmp_path) == block
+    stiffer = replace(base.material, young_Pa=1.01 * base.material.young_Pa)
+    assert _kept_size_effect("set", stiffer, tmp_path) == SizeEffect()
+    assert _kept_size_effect("absent", base.material, tmp_path) == SizeEffect()
+    data = to_dict(base)
+    data["size_effect"]["packings"] = [3]
+    with pytest.raises(ConfigError, match="size_effect.packings: 1 values for 2 beam heights"):
+        params_from_mapping(data)

@@ -87,6 +87,34 @@ def test_analysis_recovers_the_law_and_the_work_of_fracture(tmp_path):
     html = page.read_text()
     assert f"{fit['k_inf_Pa_sqrt_m'] / 1e6:.4g} ± " in html and "No: at R = 5 um" in html
     assert (page.parent / "size_effect.png").stat().st_size > 10000
+    assert (page.parent / "load_deflection.png").stat().st_size > 10000
+    # the parameter file's size_effect block carries the same numbers, read back strictly
+    from calibration.params import CalibratedParams, load_params, write_params
+    from calibration.size_study import record_in_params
+    from tbcrun.config import replace
+
+    pfile = write_params(CalibratedParams(name="x"), tmp_path / "x.json")
+    s["material"] = to_dict(CalibratedParams().material)
+    record_in_params(replace(cfg, params=str(pfile)), s)
+    se = load_params(pfile).size_effect
+    assert se.measured and se.resolved and se.heights_m == (60e-6, 120e-6, 240e-6)
+    assert se.packings == (2, 2, 2)
+    assert se.k_inf_Pa_sqrt_m == pytest.approx(fit["k_inf_Pa_sqrt_m"], rel=1e-12)
+    assert se.fracture_energy_J_m2 == pytest.approx(fit["fracture_energy_J_m2"], rel=1e-12)
+    assert se.d0_m == pytest.approx(150e-6, rel=1e-9)
+    for k, row in enumerate(s["table"]):
+        assert se.toughness_Pa_sqrt_m[k] == pytest.approx(row["toughness_Pa_sqrt_m"][0])
+        assert se.bound_Pa_sqrt_m[k] == pytest.approx(1.33125 * 22.3e6 * math.sqrt(
+            row["height_m"]), rel=1e-12)
+    assert se.verdict == s["verdict"] and se.target_Pa_sqrt_m == 2.05e6
+    # a parameter file that holds another material is refused, not overwritten
+    from tbcrun.config import ConfigError
+
+    other = replace(CalibratedParams(name="x"), material=replace(CalibratedParams().material,
+                                                                 young_Pa=1e9))
+    write_params(other, pfile)
+    with pytest.raises(ConfigError, match="another material"):
+        record_in_params(replace(cfg, params=str(pfile)), s)
 
 
 def test_verdict_for_a_toughness_the_model_can_reach():

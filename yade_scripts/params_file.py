@@ -83,6 +83,54 @@ class SpecimenSizes(Config):
 
 
 @dataclass(frozen=True)
+class SizeEffect(Config):
+    """The toughness of this material against beam height, from the size study
+    (``python -m calibration size``, issue #23); ``measured`` False until one has run.
+
+    Per beam height (same order as ``heights_m``): K (ASTM E399, mean and sd over the
+    packings), the classical bound 1.33 T √W with the calibrated T, and the RILEM work of
+    fracture; for the whole series: Bažant's K_∞ and G_f with their standard errors and
+    the transitional size D0 (0 where the fit resolves no size effect), the target, and
+    the one-sentence verdict.
+    """
+
+    measured: bool = param(False, doc="written by a whole size study")
+    heights_m: tuple[float, ...] = param((), unit="m", doc="SENB beam heights W", gt=0.0)
+    packings: tuple[int, ...] = param((), doc="packings at each height", ge=1)
+    toughness_Pa_sqrt_m: tuple[float, ...] = param((), unit="Pa m^0.5", doc="K at each "
+                                                   "height, mean over its packings", ge=0.0)
+    toughness_sd_Pa_sqrt_m: tuple[float, ...] = param((), unit="Pa m^0.5", doc="sd of K over "
+                                                      "the packings (0 for one packing)", ge=0.0)
+    bound_Pa_sqrt_m: tuple[float, ...] = param((), unit="Pa m^0.5", doc="1.33 T sqrt(W) with "
+                                               "the calibrated T", ge=0.0)
+    work_of_fracture_J_m2: tuple[float, ...] = param((), unit="J/m^2", doc="RILEM G_F at each "
+                                                     "height (a lower bound where the record "
+                                                     "ended above zero load)", ge=0.0)
+    final_load_fraction: tuple[float, ...] = param((), doc="last load / peak load of the "
+                                                   "records at each height", ge=0.0)
+    resolved: bool = param(False, doc="the fit resolves a size effect (strength falls with W)")
+    k_inf_Pa_sqrt_m: float = param(0.0, unit="Pa m^0.5", doc="Bažant K_inf = sqrt(g/A)", ge=0.0)
+    k_inf_se_Pa_sqrt_m: float = param(0.0, unit="Pa m^0.5", doc="its standard error", ge=0.0)
+    fracture_energy_J_m2: float = param(0.0, unit="J/m^2", doc="Bažant G_f = g/(E A)", ge=0.0)
+    fracture_energy_se_J_m2: float = param(0.0, unit="J/m^2", doc="its standard error", ge=0.0)
+    d0_m: float = param(0.0, unit="m", doc="transitional size D0", ge=0.0)
+    target_Pa_sqrt_m: float = param(2.05e6, unit="Pa m^0.5", doc="SPEC §1 K_Ic", gt=0.0)
+    verdict: str = param("", doc="can the model reach the target, and at what size")
+    created: str = param("", doc="UTC time the size study wrote this")
+
+    def validate(self) -> None:
+        n = len(self.heights_m)
+        for key in ("packings", "toughness_Pa_sqrt_m", "toughness_sd_Pa_sqrt_m",
+                    "bound_Pa_sqrt_m", "work_of_fracture_J_m2", "final_load_fraction"):
+            if len(getattr(self, key)) != n:
+                raise ConfigError(f"SizeEffect.{key}: {len(getattr(self, key))} values for "
+                                  f"{n} beam heights")
+        if self.measured and n < 2:
+            raise ConfigError("SizeEffect: a measured size effect needs two beam heights or "
+                              f"more, got {n}")
+
+
+@dataclass(frozen=True)
 class CalibratedParams(Config):
     """Contents of ``calibration/params/<name>.json``."""
 
@@ -96,6 +144,9 @@ class CalibratedParams(Config):
     all_targets_met: bool = param(False, doc="every target within its tolerance")
     wall_time_s: float = param(0.0, unit="s", doc="wall time of the calibration", ge=0.0)
     created: str = param("", doc="UTC time the file was written")
+    size_effect: SizeEffect = param(SizeEffect(), doc="toughness against beam height (the "
+                                    "size study; kept by a calibration that lands on the same "
+                                    "material)")
 
     def validate(self) -> None:
         if not self.packing_seeds:
