@@ -255,10 +255,24 @@ def verdict(fit: dict[str, Any], T_Pa: float, notch_ratio: float = 0.5,
     # beam height at which the classical ligament bound reaches the target (K_bound ∝ sqrt(W))
     w_bound = (target / toughness_bound_Pa_sqrt_m(T_Pa, 1.0, notch_ratio)) ** 2
     Tm = f"T = {T_Pa / 1e6:.1f} MPa"
-    if not fit["resolved"]:
+    if not fit["resolved"] and not fit["slope"] > 0:
         return (f"The fit resolves no size effect (strength does not fall with height over these "
                 f"beams), so no K_inf is measured; the classical ligament bound with {Tm} "
                 f"reaches 2.05 MPa m^0.5 only at W = {w_bound * 1e3:.1f} mm.")
+    if not fit["resolved"]:
+        # strength falls at least as fast as LEFM (C <= 0): no strength limit, no D0, but the
+        # large-size limit of the fitted law, K -> sqrt(g/A), rests on the slope alone
+        K = math.sqrt(fit["g"] / fit["slope"])
+        se = 0.5 * K * fit["slope_se"] / fit["slope"]
+        r_need = radius_m * (target / K) ** 2
+        return (f"{'No' if K + 2 * se < target else 'Not settled'}: over these beams the nominal "
+                f"strength falls at least as fast as LEFM (the fit's intercept is not positive, so "
+                f"no strength limit or D0 is resolved); the slope alone gives K_inf = sqrt(g/A) = "
+                f"{K / 1e6:.3g} ± {se / 1e6:.2g} MPa m^0.5 at R = {radius_m * 1e6:g} um"
+                + (f", below 2.05; with K ∝ sqrt(R) at fixed T (Potyondy & Cundall 2004, an "
+                   f"extrapolation) it would need R ≈ {r_need * 1e6:.0f} um"
+                   if K + 2 * se < target else "")
+                + f"; the classical bound with {Tm} needs W ≥ {w_bound * 1e3:.1f} mm.")
     K, se, D0 = fit["k_inf_Pa_sqrt_m"], fit["k_inf_se_Pa_sqrt_m"], fit["d0_m"]
     if K + 2 * se < target:
         # at a fixed T, bonded-particle toughness grows as sqrt(R) (Potyondy & Cundall 2004)

@@ -128,6 +128,23 @@ def test_verdict_for_a_toughness_the_model_can_reach():
     assert "W ≈ 0.33 mm" in v
 
 
+def test_verdict_where_strength_falls_as_fast_as_lefm():
+    """A positive slope with an intercept <= 0 (sigma_N falling at least as fast as W^-1/2):
+    no D0, but K_inf = sqrt(g/A) from the slope, and the radius K ∝ sqrt(R) would need."""
+    from calibration.size_study import verdict
+
+    g = (2 / 3 * F_HALF) ** 2
+    A = g / 0.3e6 ** 2            # K_inf = 0.3 MPa m^0.5, slope SE 10 % -> K SE 5 %
+    fit = {"resolved": False, "slope": A, "slope_se": 0.1 * A, "intercept": -1e-16, "g": g}
+    v = verdict(fit, 22.3e6)
+    assert v.startswith("No: over these beams the nominal strength falls at least as fast as LEFM")
+    assert "K_inf = sqrt(g/A) = 0.3 ± 0.015 MPa m^0.5" in v
+    assert f"R ≈ {5 * (2.05 / 0.3) ** 2:.0f} um" in v and "W ≥ 4.8 mm" in v
+    # no fall at all: nothing measured
+    assert verdict({"resolved": False, "slope": -A, "slope_se": A, "g": g}, 22.3e6).startswith(
+        "The fit resolves no size effect")
+
+
 @pytest.mark.parametrize("args, match", [
     (("size", "--workers", "0"), "--workers = 0: must be >= 1"),
     (("size", "--estimate", "2"), "--estimate 2.0: the fraction"),
