@@ -17,8 +17,9 @@ three sizes or more, each on several packings:
   cost per run at 240 µm, 2026-12-18: compression 82 min, tension 50 min on one core, 2.2
   core-hours of the design's 4.2; at 180 µm about 21 and 13 min by the same cost model; on
   the AVX2-only EPYC, 2026-12-24, 32.7 and 16.5 min, the whole design 4.7 core-hours, the 240
-  µm bend alone 155 min: calibration/README.md §8); ``widths_m=[60e-6,120e-6,240e-6]`` runs
-  them.
+  µm bend alone 155 min, a model that priced every beam with the 60 µm beam's long tail;
+  measured whole there 2026-12-25: 72 min 35 s on two workers: calibration/README.md §8);
+  ``widths_m=[60e-6,120e-6,240e-6]`` runs them.
 
 Next to them the classical bound of the notched beam, K ≤ 1.33 T sqrt(W) (fully
 plastic tensile ligament, :func:`yade_scripts.three_point_bend.toughness_bound_Pa_sqrt_m`)
@@ -92,7 +93,9 @@ class SizeStudyConfig(Config):
                                           "tail; False: it stops once its peak is confirmed, "
                                           "as in the calibration (its K and sigma_N are what the "
                                           "size-effect fit needs; its work of fracture is then a "
-                                          "lower bound, the tail 1.5 h of a core at 240 um)")
+                                          "lower bound where its load has not fallen below "
+                                          "bend_stop_drop by then; a beam that breaks through "
+                                          "stops at the same step either way)")
     quick: bool = param(False, doc="quick mode (small sizes, few steps: tests and demos)")
 
     def validate(self) -> None:
