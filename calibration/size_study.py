@@ -29,7 +29,9 @@ beams at a fixed particle size, in time steps, grows as W.
 
 Every test is a run folder under ``results/<study>/`` (:class:`calibration.harness.Runner`,
 i.e. :func:`tbcrun.study.run_specs`), so an interrupted study resumes from its cached
-runs; ``--estimate`` runs one shortened run per test and size (seed 1, a fraction of
+runs, and an interrupted run from its last checkpoint (``TBC_CHECKPOINT_EVERY_S``,
+:mod:`calibration.evaluate`); a whole study writes its numbers into the parameter file's
+``size_effect`` block (:func:`record_in_params`).  ``--estimate`` runs one shortened run per test and size (seed 1, a fraction of
 the steps) and extrapolates the wall time of the full design from it.
 """
 from __future__ import annotations
