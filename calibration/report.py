@@ -178,13 +178,17 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
         rrows, ok = [], True
         for kind, c in summary["rate_check"].items():
             ok &= bool(c["passed"])
-            se_m = c.get("se_mean_full", math.nan)   # summaries before 2026-12-24 lack it
+            # the statistics of calibration.quasi_static as the harness stored them (summaries
+            # written before 2026-12-24 lack the SE of the mean peak and the paired verdict)
+            se_m, z_m = c.get("se_mean_full", math.nan), c.get("z_mean")
+            resolved = c.get("resolved")
             rrows.append([kind, c["n"], f"{c['mean_full']:.4g}", f"{c['mean_half']:.4g}",
                           f"{100 * c['relative_change']:+.2f} %", f"{se_m:.2g}",
-                          f"{c['mean_difference'] / se_m:+.2f}" if se_m > 0 else "–",
+                          f"{z_m:+.2f}" if z_m is not None else "–",
                           "yes" if c["passed"] else "NO",
                           f"{c['mean_difference']:+.3g} ± {c['se_difference']:.2g}",
-                          f"{c['z']:+.2f}", "yes" if abs(c["z"]) >= 2 else "no"])
+                          f"{c['z']:+.2f}",
+                          "–" if resolved is None else ("yes" if resolved else "no")])
         page.text("A test is quasi-static when halving its loading rate changes the mean peak "
                   "over the packings by less than two standard errors of that mean (issue #23; "
                   "calibration/quasi_static.py): the calibrated property is then the same at "
@@ -200,8 +204,8 @@ def write_report(summary: dict[str, Any], params, reports_root: str | Path) -> P
                     "paired effect ± SE", "z = d / SE_d", "effect resolved"], rrows,
                    "rate_check.csv")
         if not ok:
-            page.fail("halving the loading rate moved a mean peak by two standard errors of that mean or "
-                      "more: that test is not quasi-static at the calibration rate (more steps "
+            page.fail("halving the loading rate moved a mean peak by two standard errors of "
+                      "that mean or more: that test is not quasi-static at the calibration rate (more steps "
                       "to the peak: steps_compression / steps_tension / steps_bend)")
         page.metrics["rate_check_ok"] = bool(ok)
         fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
