@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -23,6 +23,7 @@ help:
 	@echo "  make ch3      – SPH particle impact (SPEC §4)"
 	@echo "  make ch3-convergence – ch3 plus its grid-convergence set (every V_z at dx 5/2.5/1.25/0.625 um; reuses ch3's runs)"
 	@echo "  make ch3-convergence-balsara – the same set with Balsara's switch of the artificial viscosity (own runs, reports/ch3-balsara/)"
+	@echo "  make ch3-convergence-crackband – the same set with Balsara's switch and the JH-2 damage as a crack band (own runs, reports/ch3-crackband/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
@@ -121,6 +122,12 @@ ch3-convergence: setup
 ch3-convergence-balsara: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_CONVERGENCE) --set 'scene.av_switch="balsara"' \
 	  --reports $(ROOT)/reports/ch3-balsara
+
+# the same set with Balsara's switch and the JH-2 damage as a crack band (its fracture strain scaled by
+# 2.5 um / dx, the production dx unchanged); report under reports/ch3-crackband/
+ch3-convergence-crackband: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_CONVERGENCE) --set 'scene.av_switch="balsara"' \
+	  --set 'scene.damage_reference_dx_m=2.5e-6' --reports $(ROOT)/reports/ch3-crackband
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

@@ -116,10 +116,34 @@ def bulk_modulus(G: float, nu: float) -> float:
 
 
 # --------------------------------------------------------------------------- SPEC materials
-def alumina(strength: str = "elastic") -> _core.Material:
-    """SPEC §4 alumina: Mie-Grueneisen EOS, G 108 GPa; strength 'elastic' or 'jh2'."""
+def crack_band_scale(dx_m: float, reference_dx_m: float) -> float:
+    """Factor on the JH-2 fracture strain that keeps the damage energy per unit crack area the
+    same at every particle spacing (the crack band of Bazant & Oh 1983).
+
+    JH-2 damage (D += d eps_p / eps_f) has no length scale: it localises into a band a few
+    smoothing lengths wide, so the energy a band dissipates, ~ sigma eps_f h per unit area,
+    falls with h and the response of a damaging target keeps changing as dx is refined.
+    Scaling eps_f by reference_dx / dx holds that energy at its value at ``reference_dx_m``,
+    where the SPEC constants are used unchanged (factor 1).  Both lengths in metres, > 0."""
+    if not (dx_m > 0.0 and reference_dx_m > 0.0 and math.isfinite(dx_m) and math.isfinite(reference_dx_m)):
+        raise ValueError(f"crack_band_scale: dx = {dx_m!r} m and reference dx = {reference_dx_m!r} m must be "
+                         "finite and positive")
+    return reference_dx_m / dx_m
+
+
+def alumina(strength: str = "elastic", fracture_strain_scale: float = 1.0) -> _core.Material:
+    """SPEC §4 alumina: Mie-Grueneisen EOS, G 108 GPa; strength 'elastic' or 'jh2'.
+
+    ``fracture_strain_scale`` multiplies the JH-2 fracture strain (D1 and its floor EFMIN), see
+    :func:`crack_band_scale`; 1 is the SPEC set."""
+    if not (fracture_strain_scale > 0.0 and math.isfinite(fracture_strain_scale)):
+        raise ValueError(f"alumina: fracture_strain_scale = {fracture_strain_scale!r} must be finite and positive")
     G = 108e9
-    s = elastic(G) if strength == "elastic" else jh2(G, **JH2_SPEC)
+    if strength == "elastic":
+        s = elastic(G)
+    else:
+        q = dict(JH2_SPEC, D1=JH2_SPEC["D1"] * fracture_strain_scale)
+        s = jh2(G, **q, EFMIN=1e-8 * fracture_strain_scale)
     return material(mie_gruneisen_eos(**ALUMINA_MG), s)
 
 

@@ -67,6 +67,11 @@ class ImpactConfig(Config):
                            "from shear flow (issue #24; 'none' is the plain Monaghan form)",
                            choices=("none", "balsara"), record_default=False)
     cfl: float = param(0.3, doc="CFL number", gt=0.0, le=1.0)
+    damage_reference_dx_m: float = param(0.0, unit="m", doc="crack band of the JH-2 layer's damage: its "
+                                         "fracture strain scaled by this dx over the run's dx, so that the "
+                                         "damage energy per crack area does not change with dx (issue #24; "
+                                         "0: the SPEC constants at every dx; see "
+                                         "sph_ext.materials.crack_band_scale)", ge=0.0, record_default=False)
     absorbing_layer_m: float = param(0.0, unit="m", doc="absorbing layer added below the block and at its sides "
                                      "(0: the SPEC block with its fixed bottom; see sph_ext.absorbing)", ge=0.0,
                                      record_default=False)
@@ -89,7 +94,9 @@ def build(cfg: ImpactConfig):
 
     d, dx = cfg.dim, cfg.dx_m
     sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, av_switch=cfg.av_switch, cfl=cfg.cfl)
-    top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic"))
+    scale = M.crack_band_scale(dx, cfg.damage_reference_dx_m) if cfg.damage_reference_dx_m > 0 else 1.0
+    top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic",
+                                     fracture_strain_scale=scale))
     sup_mat = M.alumina("elastic")
     sup = sim.add_material(sup_mat)
     ball = sim.add_material(M.alumina("elastic"))

@@ -196,6 +196,58 @@ def test_jh2_return_damage_and_never_heals():
     np.testing.assert_allclose(wp, sy * dep, rtol=1e-12, atol=1e-6)
 
 
+@pytest.mark.parametrize("dx, ref", [(0.625e-6, 2.5e-6), (5e-6, 2.5e-6), (2.5e-6, 2.5e-6)])
+def test_crack_band_scales_the_fracture_strain_and_the_damage_rate(dx, ref):
+    """Crack band (issue #24): eps_f(dx) = eps_f,SPEC ref / dx, so a band ~dx wide that reaches
+    D = 1 takes the same plastic strain times width at every dx; damage from the same plastic
+    increment is dx / ref of the SPEC's, and the SPEC set is unchanged at dx = ref."""
+    s = M.crack_band_scale(dx, ref)
+    assert s == pytest.approx(ref / dx, rel=1e-15)
+    q = M.JH2_SPEC
+    base, scaled = M.alumina("jh2").strength, M.alumina("jh2", fracture_strain_scale=s).strength
+    p = np.linspace(-0.15e9, 6e9, 200)
+    ef = q["D1"] * np.clip((p + q["T"]) / q["P_HEL"], 0, None) ** q["D2"]
+    np.testing.assert_allclose(_core.jh2_fracture_strain(scaled, p), np.maximum(s * ef, s * 1e-8), rtol=1e-13)
+    np.testing.assert_allclose(_core.jh2_fracture_strain(scaled, p), s * _core.jh2_fracture_strain(base, p),
+                               rtol=1e-13)
+    # the same trial state: the same plastic strain and strength, damage 1/s of the SPEC's (below the cap)
+    rng = np.random.default_rng(7)
+    n = 300
+    S = rand_dev(n, 2, 1.5e9, rng)
+    pp = rng.uniform(0.0, 3e9, n)
+    D0 = np.zeros(n)
+    _, dep0, dD0, _ = _core.apply_strength(base, S, pp, np.zeros(n), D0, np.ones(n))
+    _, dep1, dD1, _ = _core.apply_strength(scaled, S, pp, np.zeros(n), D0, np.ones(n))
+    np.testing.assert_array_equal(dep0, dep1)
+    uncapped = (dD0 < 1.0) & (dD0 * max(1.0, 1.0 / s) < 1.0)
+    assert uncapped.sum() > 50
+    np.testing.assert_allclose(dD1[uncapped], dD0[uncapped] / s, rtol=1e-12, atol=1e-300)
+
+
+def test_crack_band_refuses_bad_lengths():
+    for dx, ref in [(0.0, 2.5e-6), (2.5e-6, -1.0), (math.nan, 2.5e-6), (2.5e-6, math.inf)]:
+        with pytest.raises(ValueError, match="crack_band_scale"):
+            M.crack_band_scale(dx, ref)
+    with pytest.raises(ValueError, match="fracture_strain_scale"):
+        M.alumina("jh2", fracture_strain_scale=0.0)
+
+
+def test_impact_scene_applies_the_crack_band_to_its_jh2_layer_only():
+    from sph_scenes.impact import ImpactConfig, build
+    from tbcrun.config import to_record
+    base = dict(dx_m=10e-6, width_m=100e-6, depth_m=40e-6, jh2_layer_m=20e-6, sphere_diameter_m=30e-6)
+    sim, _ = build(ImpactConfig(**base, damage_reference_dx_m=2.5e-6))
+    top, sup, ball = sim._materials
+    assert top.strength.D1 == pytest.approx(M.JH2_SPEC["D1"] * 0.25, rel=1e-15)
+    assert top.strength.EFMIN == pytest.approx(0.25e-8, rel=1e-15)
+    assert sup.strength.kind == ball.strength.kind == _core.StrengthKind.elastic
+    sim, _ = build(ImpactConfig(**base))
+    assert sim._materials[0].strength.D1 == M.JH2_SPEC["D1"]
+    # a run without the crack band keeps its identity (the field is recorded only when set)
+    assert "damage_reference_dx_m" not in to_record(ImpactConfig(**base))
+    assert to_record(ImpactConfig(**base, damage_reference_dx_m=2.5e-6))["damage_reference_dx_m"] == 2.5e-6
+
+
 def test_material_signal_speed_includes_shear():
     m = M.material(M.linear_eos(1000, 100.0), M.elastic(7.5e6))
     assert m.signal_speed(1000.0, 0.0) == pytest.approx(math.sqrt(100.0**2 + 4 * 7.5e6 / 3000), rel=1e-12)
