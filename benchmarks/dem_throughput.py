@@ -9,7 +9,7 @@ counts alternate over ``--reps`` rounds so that a change in the machine's load
 reaches both; the medians and the ratio are written with the load before and after.
 
     .venv/bin/python benchmarks/dem_throughput.py [--nx 8 --ny 6] [--steps 300] [--reps 3] [--concurrent]
-                                                  [--lammps]
+                                                  [--lammps] [--block-width-um 200]
 
 ``--lammps`` times the same scene (the same spheres, bonds and step: the deck of
 ``lammps_inputs/bpm_cutting.py``) on 1 and 2 MPI ranks, alternating with the YADE runs in
@@ -19,6 +19,13 @@ further set of rigid spheres, reported beside).  Memory per particle: the peak r
 the YADE interpreter, LAMMPS's own allocation summed over ranks, each over the coating's
 particles: YADE's includes the interpreter and its modules (a few hundred MB), LAMMPS's the
 tool's spheres, so both mean something only for scenes of many thousand particles.
+
+``--block-width-um W`` times the bonded block without a tool instead: the calibrated
+compression specimen of calibration (``UniaxialConfig``, W x W x 2W, the same YADE packing
+read by both engines through ``lammps_inputs.bpm.shared_spheres``), its platens moving from
+the first step, on both engines as above.  The LAMMPS deck is the calibration's own, cut to
+``--warm`` + ``--steps`` steps and without its gauge dump (YADE's timed loop records
+nothing either); the bond records of its tension/shear split stay.
 
 Writes ``benchmarks/results/dem_throughput-<UTC>.json``.  Pause other jobs while it
 runs: two threads on a machine whose other core is busy measure the contention, not
@@ -38,36 +45,54 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine_state, write_result  # noqa: E402
 
-CHILD = r"""
-import json, sys, time
+# the timed part of both children: ``info`` (the scene's handles), ``warm``, ``steps`` and
+# ``scene`` (a label) set by the head before it
+TIMED = r"""
+import json, resource, time
 from yade import O
-from yade_scripts.cutting import CuttingConfig, build
-nx, ny, warm, steps, work = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
-# free: the SPEC scene as timed since 2026-12-18 (no lateral bonds); walls / periodic: the
-# reduced models of ch6-fidelity, with lateral bonds at 0.1
-side = {"free": {}, "walls": {"side_walls": True, "interface": "weak"},
-        "periodic": {"periodic_y": True, "interface": "weak"}}[sys.argv[6]]
-info = build(CuttingConfig(nx=nx, ny=ny, params="tbc", vtk_every_m=0.0, **side), work)
 O.run(warm, True)
 O.timingEnabled = True
 for e in O.engines:
     e.execTime = 0
 t = time.perf_counter(); O.run(steps, True); wall = time.perf_counter() - t
 n = len(info["ids"])
-import resource
-print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n, "boundary": sys.argv[6],
+print("RESULT " + json.dumps({"threads": int(O.numThreads), "particles": n, "boundary": scene,
       "rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
       "interactions": len(O.interactions), "wall_s": wall, "particle_steps_per_s": n * steps / wall,
       "engine_s": {type(e).__name__: e.execTime / 1e9 for e in O.engines}}))
 """
+
+CHILD = r"""
+import sys
+from yade_scripts.cutting import CuttingConfig, build
+nx, ny, warm, steps, work = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+# free: the SPEC scene as timed since 2026-12-18 (no lateral bonds); walls / periodic: the
+# reduced models of ch6-fidelity, with lateral bonds at 0.1
+scene = sys.argv[6]
+side = {"free": {}, "walls": {"side_walls": True, "interface": "weak"},
+        "periodic": {"periodic_y": True, "interface": "weak"}}[scene]
+info = build(CuttingConfig(nx=nx, ny=ny, params="tbc", vtk_every_m=0.0, **side), work)
+""" + TIMED
+
+BLOCK_CHILD = r"""
+import sys
+from yade_scripts.params_file import load_params
+from yade_scripts.uniaxial_driver import UniaxialConfig, build_uniaxial
+width, warm, steps, scene = float(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), "block"
+info = build_uniaxial(UniaxialConfig(material=load_params("tbc").material, width_m=width))
+""" + TIMED
 
 
 def measure(threads: int, a, copies: int = 1, boundary: str = "free") -> list[dict]:
     """``copies`` runs at once, each in its own interpreter on ``threads`` threads."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     with tempfile.TemporaryDirectory() as work:
-        procs = [subprocess.Popen([sys.executable, "-c", CHILD, str(a.nx), str(a.ny), str(a.warm),
-                                   str(a.steps), work + f"/{k}", boundary], env=env, text=True,
+        def child(k: int) -> list[str]:
+            if a.block_width_um > 0:
+                return [BLOCK_CHILD, str(a.block_width_um * 1e-6), str(a.warm), str(a.steps)]
+            return [CHILD, str(a.nx), str(a.ny), str(a.warm), str(a.steps), f"{work}/{k}", boundary]
+
+        procs = [subprocess.Popen([sys.executable, "-c", *child(k)], env=env, text=True,
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                   cwd=Path(__file__).resolve().parents[1])
                  for k in range(copies)]
@@ -88,14 +113,28 @@ def measure_lammps(ranks: int, a) -> dict:
     ``ranks`` MPI ranks: LAMMPS's loop time of the timed run and its memory."""
     import re
 
-    from lammps_inputs.bpm_cutting import CUT_DECK, write_cutting
     from lammps_inputs.runner import run_deck
-    from yade_scripts.cutting import CuttingConfig
 
     with tempfile.TemporaryDirectory() as work:
-        facts = write_cutting(CuttingConfig(nx=a.nx, ny=a.ny, params="tbc", vtk_every_m=0.0), work)
-        deck = Path(work) / CUT_DECK
-        text = deck.read_text()
+        if a.block_width_um > 0:
+            from lammps_inputs.bpm import deck_names, shared_spheres, write_uniaxial
+            from yade_scripts.params_file import load_params
+            from yade_scripts.uniaxial_driver import UniaxialConfig
+
+            cfg = UniaxialConfig(material=load_params("tbc").material,
+                                 width_m=a.block_width_um * 1e-6)
+            facts = dict(write_uniaxial(cfg, work, spheres=shared_spheres(cfg)), tool_spheres=0)
+            deck = Path(work) / deck_names(cfg.mode)[0]
+            text = "\n".join(line for line in deck.read_text().splitlines()
+                             if not line.startswith(("dump ", "dump_modify ")))
+        else:
+            from lammps_inputs.bpm_cutting import CUT_DECK, write_cutting
+            from yade_scripts.cutting import CuttingConfig
+
+            facts = write_cutting(CuttingConfig(nx=a.nx, ny=a.ny, params="tbc", vtk_every_m=0.0),
+                                  work)
+            deck = Path(work) / CUT_DECK
+            text = deck.read_text()
         head = text[:text.rindex("\nrun ")]
         deck.write_text(head + f"\nrun {a.warm}\nrun {a.steps}\n")
         run = run_deck(deck, ranks=ranks, timeout_s=3600)
@@ -122,6 +161,9 @@ def main() -> None:
                     "independent runs, against which the threads' scaling is judged)")
     ap.add_argument("--lammps", action="store_true",
                     help="also time the same scene on LAMMPS bpm/rotational, 1 and 2 MPI ranks")
+    ap.add_argument("--block-width-um", type=float, default=0.0,
+                    help="instead of the cutting scene: the calibrated compression specimen of "
+                    "this width in um (W x W x 2W, no tool; e.g. 200 for about 18k particles)")
     ap.add_argument("--boundaries", nargs="+", choices=("walls", "periodic"), default=[],
                     help="instead: time the scene's y boundaries side by side on one thread "
                     "(frictionless walls against periodic across y; e.g. --ny 1), alternating")
@@ -166,7 +208,9 @@ def main() -> None:
         summary["two_one_thread_runs_together_particle_steps_per_s"] = statistics.median(pairs)
         summary["two_runs_ratio_to_one_thread"] = statistics.median(pairs) / med[1]
         rows += [{"two_runs_together": p} for p in pairs]
-    path = write_result("dem_throughput", {"machine_before": before, "nx": a.nx, "ny": a.ny,
+    scene = ({"scene": "block", "block_width_m": a.block_width_um * 1e-6} if a.block_width_um > 0
+             else {"scene": "cutting", "nx": a.nx, "ny": a.ny})
+    path = write_result("dem_throughput", {"machine_before": before, **scene, "warm": a.warm,
                                            "steps": a.steps, "runs": rows, **summary})
     print(json.dumps(summary), f"\ndem_throughput: {path}")
 
