@@ -124,7 +124,8 @@ ch3-convergence-balsara: setup
 	  --reports $(ROOT)/reports/ch3-balsara
 
 # the same set with Balsara's switch and the JH-2 damage as a crack band (its fracture strain scaled by
-# 2.5 um / dx, the production dx unchanged); report under reports/ch3-crackband/
+# 2.5 um / dx, the production dx unchanged; 47 min on the 2-core AVX2-only EPYC, 2026-12-25); report
+# under reports/ch3-crackband/
 ch3-convergence-crackband: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_CONVERGENCE) --set 'scene.av_switch="balsara"' \
 	  --set 'scene.damage_reference_dx_m=2.5e-6' --reports $(ROOT)/reports/ch3-crackband

@@ -90,12 +90,47 @@ least-squares fit over all four (Eça & Hoekstra) gives the wider U of the fines
 and 0.86 µm (6 %).  The depth is that at 120 ns after contact, not the final crater: there the
 sphere still moves down at 48-60 m/s at the fine dx.  At 200 and 100 m/s it does not converge:
 the finest step moves the depth by +7.5 % and -7 %, also with the sphere at rest (300 ns:
-V_z -1.5 to +2.4 m/s at every dx, +6.8 %).  The likely cause, not yet tested: JH-2 damage has no
+V_z -1.5 to +2.4 m/s at every dx, +6.8 %).  The cause first suspected: JH-2 damage has no
 length scale and localises as dx falls (the damaged share above), so a converged slow impact
-needs a regularised damage (the fracture strain scaled with h, as a crack band does).  The crater
+would need a regularised damage (the fracture strain scaled with h, as a crack band does); the
+test of it (below) does not bear this out.  The crater
 area converges at 200 m/s (123.96 / 111.16 / 111.01 µm², GCI 0.002 %) and at 259.8 m/s (GCI 1.6
 %).  The production stays without the switch until its numbers (the matrix, the fits, 2D/3D)
 are redone with it; adopting it is the next step of issue 24 for ch3.
+
+With the crack band as well (``make ch3-convergence-crackband``: the Balsara set with
+``scene.damage_reference_dx_m = 2.5e-6``, i.e. JH-2's D1 and EFMIN scaled by 2.5 µm / dx after
+Bažant and Oh, ``sph_ext.materials.crack_band_scale``, so that the production dx keeps the SPEC
+constants; measured 2026-12-25 on the same AVX2-only AMD EPYC, 2 workers of 1 thread, beside the
+test suite for 23 of its minutes: 46 min 40 s, the dx 0.625 µm runs 625-796 s, the 300 ns one
+1,862 s), crater depth at dx 5 / 2.5 / 1.25 / 0.625 µm:
+
+=====================  ==================================  ===========================================
+V_z, window            crater depth (µm)                   three finest: order, Richardson, GCI
+=====================  ==================================  ===========================================
+100 m/s, 120 ns        2.42 / 2.59 / 2.19 / 1.93            p = 0.59, 1.41 µm, GCI 33.6 % (monotonic)
+200 m/s, 120 ns        7.66 / 7.95 / 7.15 / 7.59            oscillatory (-10 %, +6.2 %)
+259.8 m/s, 120 ns      9.67 / 10.64 / 11.86 / 12.04         p = 2.76, 12.07 µm, GCI 0.32 %
+300 m/s, 120 ns        10.29 / 12.78 / 13.85 / 14.16        p = 1.77, 14.29 µm, GCI 1.15 %
+200 m/s, 300 ns        8.86 / 9.40 / 7.97 / 9.23            oscillatory (-15 %, +16 %)
+=====================  ==================================  ===========================================
+
+The crack band brings the fast impacts into the asymptotic range: the observed order 1.8-2.8
+is now the scheme's (3.3-3.6 without it), and at 300 m/s the four-grid least-squares fit agrees
+(p = 1.34, U of the finest 0.41 µm, 2.9 %); the finest depths there move by -1.1 % and -1.7 %
+from the Balsara set's, at 100 and 200 m/s by -14 % and -11 %.  It does not make the slow impacts converge: 100 m/s now falls monotonically but
+by 12-15 % a halving (GCI 34 %), and 200 m/s still oscillates, with the 300 ns window too, so
+damage localisation is not what keeps them apart.  The damaged share of the JH-2 layer still
+falls with dx (200 m/s: 0.38 / 0.43 / 0.29 / 0.21), as it must for a crack band, whose damaged
+volume scales with the band width.  The crater area at 200 m/s, converged with the switch alone,
+now oscillates (103.8 / 124.0 / 93.9 / 101.8 µm²); at 259.8 and 300 m/s it grows over the three
+finest (141.8 / 147.0 / 159.7 and 154.9 / 172.0 / 189.2 µm²: divergent).  At 100 m/s the crater is 0.5 / 1.0 / 1.8 / 3.1 dx deep,
+so the two coarse levels barely resolve it; its depth smoothed over 5 µm gives 1.87 / 2.10 / 1.64
+/ 1.62 µm (GCI 0.10 %, but p = 4.3, again far above the scheme's).  Not yet tested as causes: the
+measure (a crater volume below the original surface instead of the deepest point of the top row)
+and the interface rule between the sphere's and the coating's particles, whose reach is a
+multiple of h.  The production therefore stays without the crack
+band and without the switch; neither set meets the 5 % goal at 100 and 200 m/s.
 
 The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
