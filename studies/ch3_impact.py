@@ -115,22 +115,25 @@ V_z, window            crater depth (µm)                   three finest: order,
 200 m/s, 300 ns        8.86 / 9.40 / 7.97 / 9.23            oscillatory (-15 %, +16 %)
 =====================  ==================================  ===========================================
 
-The crack band brings the fast impacts into the asymptotic range: the observed order 1.8-2.8
-is now the scheme's (3.3-3.6 without it), and at 300 m/s the four-grid least-squares fit agrees
-(p = 1.34, U of the finest 0.41 µm, 2.9 %); the finest depths there move by -1.1 % and -1.7 %
-from the Balsara set's, at 100 and 200 m/s by -14 % and -11 %.  It does not make the slow impacts converge: 100 m/s now falls monotonically but
-by 12-15 % a halving (GCI 34 %), and 200 m/s still oscillates, with the 300 ns window too, so
-damage localisation is not what keeps them apart.  The damaged share of the JH-2 layer still
-falls with dx (200 m/s: 0.38 / 0.43 / 0.29 / 0.21), as it must for a crack band, whose damaged
-volume scales with the band width.  The crater area at 200 m/s, converged with the switch alone,
-now oscillates (103.8 / 124.0 / 93.9 / 101.8 µm²); at 259.8 and 300 m/s it grows over the three
-finest (141.8 / 147.0 / 159.7 and 154.9 / 172.0 / 189.2 µm²: divergent).  At 100 m/s the crater is 0.5 / 1.0 / 1.8 / 3.1 dx deep,
-so the two coarse levels barely resolve it; its depth smoothed over 5 µm gives 1.87 / 2.10 / 1.64
-/ 1.62 µm (GCI 0.10 %, but p = 4.3, again far above the scheme's).  Not yet tested as causes: the
-measure (a crater volume below the original surface instead of the deepest point of the top row)
-and the interface rule between the sphere's and the coating's particles, whose reach is a
-multiple of h.  The production therefore stays without the crack
-band and without the switch; neither set meets the 5 % goal at 100 and 200 m/s.
+The crack band brings the fast impacts into the asymptotic range: the observed order 1.8-2.8 is now
+the scheme's (3.3-3.6 without it), and at 300 m/s the four-grid least-squares fit agrees (p = 1.34,
+U of the finest 0.41 µm, 2.9 %); the finest depths there move by -1.1 % and -1.7 % from the Balsara
+set's, at 100 and 200 m/s by -14 % and -11 %.  It does not make the slow impacts converge: 100 m/s
+now falls monotonically but by 12-15 % a halving (GCI 34 %), and 200 m/s still oscillates, with the
+300 ns window too, so damage localisation is not what keeps them apart.  The damaged share of the
+JH-2 layer still falls with dx (200 m/s: 0.38 / 0.43 / 0.29 / 0.21), as it must for a crack band,
+whose damaged volume scales with the band width.  The crater area at 200 m/s, converged with the
+switch alone, now oscillates (103.8 / 124.0 / 93.9 / 101.8 µm²); at 259.8 and 300 m/s it grows over
+the three finest (141.8 / 147.0 / 159.7 and 154.9 / 172.0 / 189.2 µm²: divergent).  At 100 m/s the
+crater is 0.5 / 1.0 / 1.8 / 3.1 dx deep, so the two coarse levels barely resolve it; its depth
+smoothed over 5 µm gives 1.87 / 2.10 / 1.64 / 1.62 µm (GCI 0.10 %, but p = 4.3, again far above the
+scheme's).  The measure is not the cause either: the crater's cross-section area below the original
+surface (its 2D volume, which no single particle sets) oscillates at 200 m/s as the depth does.
+Not yet tested: the top row's extra squeeze against the sphere (0.4-0.8 dx,
+:func:`sph_scenes.impact.crater`), a first-order term that can cancel against the others, and the
+interface rule between the sphere's and the coating's particles, whose reach is a multiple of h.
+The production therefore stays without the crack band and without the switch; neither set meets the
+5 % goal at 100 and 200 m/s.
 
 The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
