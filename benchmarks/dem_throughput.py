@@ -25,7 +25,10 @@ compression specimen of calibration (``UniaxialConfig``, W x W x 2W, the same YA
 read by both engines through ``lammps_inputs.bpm.shared_spheres``), its platens moving from
 the first step, on both engines as above.  The LAMMPS deck is the calibration's own, cut to
 ``--warm`` + ``--steps`` steps and without its gauge dump (YADE's timed loop records
-nothing either); the bond records of its tension/shear split stay.
+nothing either); the bond records of its tension/shear split stay.  YADE on two threads packs
+its own specimen (``randomDensePack`` depends on the thread count, see
+``yade_scripts.bonded_material.dense_packing``): 13,694 spheres against 13,700 at W = 200 µm,
+seed 1, a difference the rate per particle-step does not feel.
 
 Writes ``benchmarks/results/dem_throughput-<UTC>.json``.  Pause other jobs while it
 runs: two threads on a machine whose other core is busy measure the contention, not
