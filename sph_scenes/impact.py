@@ -102,12 +102,10 @@ def build(cfg: ImpactConfig):
     ball = sim.add_material(M.alumina("elastic"))
     hw = 0.5 * cfg.width_m
     L = cfg.absorbing_layer_m
-    lo = [-hw - L] * (d - 1) + [-cfg.depth_m - L]
-    hi = [hw + L] * (d - 1) + [0.0]
-    xb = sx.lattice(lo, hi, dx)
+    xb = block_lattice(cfg)
     z = xb[:, -1]
     fixed = (z < -cfg.depth_m - L + 2.0 * dx).astype(np.int8)
-    in_top = z > -cfg.jh2_layer_m
+    in_top = _in_layer(cfg, xb)
     zeta = None
     if L > 0:   # a coating on a thick substrate: the waves leaving the SPEC block are damped, not reflected
         from sph_ext import absorbing
@@ -120,7 +118,7 @@ def build(cfg: ImpactConfig):
                           damping=None if zeta is None else zeta[~in_top])
     R = 0.5 * cfg.sphere_diameter_m
     gap = cfg.gap_m if cfg.gap_m > 0 else dx
-    z_top = float(z.max()) + 0.5 * dx   # lattice surface
+    z_top = surface_z(cfg, xb)
     centre = [0.0] * (d - 1) + [z_top + R + gap]
     body = sph_sphere(R, dx, centre) if d == 3 else sph_disc(R, dx, centre)
     xs = np.asarray(body.positions_m) if hasattr(body, "positions_m") else np.asarray(body.positions)
@@ -133,7 +131,7 @@ def build(cfg: ImpactConfig):
     # the damaged fraction is taken over these, so that a layer does not change its denominator
     lateral = np.abs(xb[in_top, :-1]) <= hw
     top_inner = s_top.start + np.nonzero(np.all(lateral, axis=1))[0]
-    info = dict(n_block=nb, n_sphere=len(xs), block_x0=np.concatenate([xb[in_top], xb[~in_top]]),
+    info = dict(n_block=nb, n_sphere=len(xs), block_x0=block_x0(cfg, xb),
                 sphere_x0=xs, z_surface=z_top, gap=gap, radius=R, top_inner=top_inner,
                 slices=dict(top=s_top, support=s_sup, sphere=s_ball))
     return sim, info
@@ -210,6 +208,86 @@ def smoothed_depth(x: np.ndarray, depth: np.ndarray, smoothing_m: float = CRATER
     xs = np.arange(xd - 4.0 * smoothing_m, xd + 4.0 * smoothing_m + 0.5 * sample_m, sample_m)
     w = np.exp(-(((xs - xd) / smoothing_m) ** 2))
     return float(np.sum(w * np.interp(xs, x, depth)) / np.sum(w))
+
+
+def block_lattice(cfg: ImpactConfig) -> np.ndarray:
+    """The coating block's particles [m] as laid out before the split into the JH-2 layer and the
+    support (the absorbing band included), rows (x, [y,] z), z = 0 the top of the lattice cells."""
+    import sph_ext as sx
+
+    d, hw, L = cfg.dim, 0.5 * cfg.width_m, cfg.absorbing_layer_m
+    return np.asarray(sx.lattice([-hw - L] * (d - 1) + [-cfg.depth_m - L], [hw + L] * (d - 1) + [0.0], cfg.dx_m))
+
+
+def _in_layer(cfg: ImpactConfig, xb: np.ndarray) -> np.ndarray:
+    return xb[:, -1] > -cfg.jh2_layer_m
+
+
+def surface_z(cfg: ImpactConfig, xb: np.ndarray | None = None) -> float:
+    """The original surface [m]: the top particle row's centre + dx/2."""
+    xb = block_lattice(cfg) if xb is None else xb
+    return float(xb[:, -1].max()) + 0.5 * cfg.dx_m
+
+
+def block_x0(cfg: ImpactConfig, xb: np.ndarray | None = None) -> np.ndarray:
+    """The block's initial positions [m] in the simulation's order (JH-2 layer, then support): the
+    rows of ``final_x_m`` in a run's ``fields.npz`` up to ``n_block``."""
+    xb = block_lattice(cfg) if xb is None else xb
+    top = _in_layer(cfg, xb)
+    return np.concatenate([xb[top], xb[~top]])
+
+
+def displacement_at_depth(x0: np.ndarray, x1: np.ndarray, z_surface: float, dx: float, dim: int,
+                          depth0_m: float, smoothing_m: float = CRATER_SMOOTHING_M) -> dict:
+    """Permanent downward displacement [m] of the material that lay ``depth0_m`` below the original
+    surface ``z_surface`` (x0 initial, x1 final positions, m): its deepest value and its value
+    smoothed over ``smoothing_m`` (as :func:`crater`), each interpolated linearly in initial depth
+    between the particle rows that bracket ``depth0_m`` (row k lies at (k + 1/2) dx).
+
+    The crater depth of :func:`crater` is the top row's, and the top row lies dx/2 below the
+    surface and is one particle thick: a layer whose depth and thickness move with dx.  This
+    measure follows the same material at every dx.  Refused for a depth above the top row's
+    centre (dx/2) or below the block's rows."""
+    if not depth0_m >= 0.5 * dx:
+        raise ValueError(f"depth0_m = {depth0_m:.3g} m lies above the top row's centre (dx/2 = {0.5 * dx:.3g} m)")
+    k = int(np.floor(depth0_m / dx - 0.5))
+    w = depth0_m / dx - 0.5 - k
+    vals = []
+    for row in (k, k + 1):
+        z_row = z_surface - row * dx   # crater() takes the row whose initial z lies within dx below this
+        below = x0[:, -1] <= z_row
+        if not np.any(x0[below, -1] > z_row - dx):
+            raise ValueError(f"depth0_m = {depth0_m:.3g} m: no particle row at {(row + 0.5) * dx:.3g} m depth")
+        c = crater(x0[below], x1[below], z_row, dx, dim, 0.0, smoothing_m=smoothing_m)
+        vals.append((c["depth_m"], c["depth_smoothed_m"]))
+    return dict(max_m=(1 - w) * vals[0][0] + w * vals[1][0], smoothed_m=(1 - w) * vals[0][1] + w * vals[1][1])
+
+
+#: initial depths [m] below the original surface at which ch3's grid convergence follows the material
+FIXED_DEPTHS_M = (2.5e-6, 5e-6)
+
+
+def fixed_depth_key(depth0_m: float, smoothed: bool = False) -> str:
+    """Metric name of :func:`displacement_at_depth` at ``depth0_m`` (e.g. ``displacement_2.5um_m``)."""
+    return f"displacement_{depth0_m * 1e6:g}um{'_smoothed' if smoothed else ''}_m"
+
+
+def fixed_depth_metrics(cfg: ImpactConfig, final_x: np.ndarray, depths_m=FIXED_DEPTHS_M) -> dict:
+    """:func:`displacement_at_depth` at each of ``depths_m`` for a run of ``cfg`` whose final
+    positions are ``final_x`` (all particles, the block's first, as ``fields.npz`` holds them);
+    None at a depth above the top row's centre (dx/2), where the dx cannot place it."""
+    xb = block_lattice(cfg)
+    x0 = block_x0(cfg, xb)
+    x1 = np.asarray(final_x)[: len(x0)]
+    out = {}
+    for d0 in depths_m:
+        if d0 < 0.5 * cfg.dx_m:
+            out[fixed_depth_key(d0)] = out[fixed_depth_key(d0, True)] = None
+            continue
+        r = displacement_at_depth(x0, x1, surface_z(cfg, xb), cfg.dx_m, cfg.dim, d0)
+        out[fixed_depth_key(d0)] = r["max_m"]
+        out[fixed_depth_key(d0, True)] = r["smoothed_m"]
+    return out
 
 
 def contact_interval(t, pz, frac=0.02):

@@ -129,8 +129,16 @@ crater is 0.5 / 1.0 / 1.8 / 3.1 dx deep, so the two coarse levels barely resolve
 smoothed over 5 µm gives 1.87 / 2.10 / 1.64 / 1.62 µm (GCI 0.10 %, but p = 4.3, again far above the
 scheme's).  The measure is not the cause either: the crater's cross-section area below the original
 surface (its 2D volume, which no single particle sets) oscillates at 200 m/s as the depth does.
-Not yet tested: the top row's extra squeeze against the sphere (0.4-0.8 dx,
-:func:`sph_scenes.impact.crater`), a first-order term that can cancel against the others, and the
+Nor is the top row: the top row lies dx/2 deep and is one particle thick, a layer that moves with
+dx, so the table now also follows the material initially 2.5 and 5 µm below the surface
+(:func:`sph_scenes.impact.displacement_at_depth`, interpolated between the rows that bracket it,
+taken from each run's final positions, so cached runs have it too; at dx 5 µm, 2.5 µm deep is the
+top row itself).  It does not converge either: 2.5 µm deep at dx 2.5 / 1.25 / 0.625 µm, 100 m/s
+2.14 / 1.45 / 1.06 µm (falls 30 % a halving), 200 m/s 6.99 / 6.29 / 6.99 µm (oscillatory; 300 ns:
+8.26 / 6.89 / 8.45), 259.8 m/s 9.74 / 10.47 / 11.18 µm (grows 7 % a halving, p = 0.03); only at 300
+m/s does it converge (12.72 / 12.87 µm at the two finest, p = 3.1, GCI 0.19 %; 5 µm deep: p = 2.3,
+GCI 0.97 %).  At 100 m/s the displacement 5 µm deep falls from 1.68 to 0.29 µm over the four dx:
+the finer the particles, the closer to the surface the deformation stays.  Left to test: the
 interface rule between the sphere's and the coating's particles, whose reach is a multiple of h.
 The production therefore stays without the crack band and without the switch; neither set meets the
 5 % goal at 100 and 200 m/s.
@@ -147,7 +155,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sph_scenes.impact import ImpactConfig
+from sph_scenes.impact import FIXED_DEPTHS_M, ImpactConfig, fixed_depth_key, fixed_depth_metrics
 from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_records, convergence_table,
                                      layer_cost, resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
@@ -448,7 +456,21 @@ CONVERGENCE_QUANTITIES = (
     ConvergenceQuantity("crater_depth_smoothed_m", "crater depth, smoothed over 5 µm", 1e6, "µm"),
     ConvergenceQuantity("crater_area_m2", "crater area (2D: cross-section)", 1e12, "µm²"),
     ConvergenceQuantity("crater_area_fixed_m2", "crater area, fixed 0.1 µm threshold", 1e12, "µm²"),
-)
+) + tuple(ConvergenceQuantity(fixed_depth_key(d0, sm), f"displacement of the material {d0 * 1e6:g} µm deep"
+                              + (", smoothed over 5 µm" if sm else ""), 1e6, "µm")
+          for d0 in FIXED_DEPTHS_M for sm in (False, True))
+
+
+def _add_fixed_depths(outcome) -> None:
+    """The displacements at the fixed material depths (:func:`sph_scenes.impact.fixed_depth_metrics`)
+    into a run's metrics, from the final positions in its ``fields.npz`` (so that runs from before the
+    measure have it too); a run without the file keeps them missing, and the table says so."""
+    if fixed_depth_key(FIXED_DEPTHS_M[0]) in outcome.metrics:
+        return
+    f = outcome.folder.path / "fields.npz"
+    if f.is_file():
+        with np.load(f) as z:
+            outcome.metrics.update(fixed_depth_metrics(outcome.spec.config, z["final_x_m"]))
 
 
 def _resolution_series(cfg: ImpactStudyConfig, main, res) -> dict:
@@ -470,6 +492,9 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
     """Grid-convergence table (observed order, Richardson value, GCI of the finest run) per V_z and
     the speed-against-accuracy chart from the same runs."""
     series = _resolution_series(cfg, main, res)
+    for runs in series.values():
+        for o in runs:
+            _add_fixed_depths(o)
     recs = convergence_records(series, CONVERGENCE_QUANTITIES, cfg.scene.dx_m, cfg.gci_goal)
     dxs = sorted({o.metrics["dx_m"] for runs in series.values() for o in runs})
     page.heading("Grid convergence and speed against accuracy")

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from sph_scenes.impact import smoothed_depth
+from sph_scenes.impact import (FIXED_DEPTHS_M, ImpactConfig, block_lattice, block_x0, displacement_at_depth,
+                               fixed_depth_key, fixed_depth_metrics, smoothed_depth, surface_z)
 from studies.ch3_impact import STUDY
 from tbcrun import run_study
 
@@ -29,6 +30,33 @@ def test_smoothed_depth_of_a_parabola():
     # linear interpolation of the parabola between samples lowers it by at most d0 (dx_s)^2 / (4 a^2)
     gap = float(np.max(np.diff(x)))
     assert got == pytest.approx(d0 * (1 - l**2 / (2 * a**2)), abs=d0 * gap**2 / (4 * a**2) + 1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_displacement_at_depth_follows_the_material_of_a_linear_field(dim):
+    """u_z = -(A - B d0) for the material at initial depth d0 below the surface (uniform in x, y):
+    every row moves as a rigid layer, so both the deepest and the smoothed displacement at any d0
+    between the row centres are A - B d0 exactly (the interpolation is linear in d0), at every dx,
+    while the top row's crater depth is A - B dx/2, which moves with dx."""
+    A, B = 4e-6, 0.3
+    for dx in (2.5e-6, 1.25e-6):
+        cfg = ImpactConfig(dim=dim, dx_m=dx, width_m=20e-6, depth_m=15e-6, jh2_layer_m=10e-6)
+        xb = block_lattice(cfg)
+        x0 = block_x0(cfg, xb)
+        zs = surface_z(cfg, xb)
+        x1 = x0.copy()
+        x1[:, -1] -= A - B * (zs - x0[:, -1])
+        for d0 in (2.5e-6, 3.1e-6, 5e-6):
+            r = displacement_at_depth(x0, x1, zs, dx, dim, d0)
+            assert r["max_m"] == pytest.approx(A - B * d0, rel=1e-9)
+            assert r["smoothed_m"] == pytest.approx(A - B * d0, rel=1e-9)
+        got = fixed_depth_metrics(cfg, np.vstack([x1, np.zeros((7, dim))]))   # the sphere's rows after the block's
+        assert got["displacement_2.5um_m"] == pytest.approx(A - B * 2.5e-6, rel=1e-9)
+        assert got["displacement_5um_smoothed_m"] == pytest.approx(A - B * 5e-6, rel=1e-9)
+    with pytest.raises(ValueError, match="above the top row"):
+        displacement_at_depth(x0, x1, zs, dx, dim, 0.4 * dx)
+    with pytest.raises(ValueError, match="no particle row"):
+        displacement_at_depth(x0, x1, zs, dx, dim, 40e-6)
 
 
 @pytest.fixture(scope="module")
@@ -59,10 +87,25 @@ def test_convergence_metrics_match_the_closed_form(conv):
     root, out = conv
     m = json.loads((root / "rep" / "ch3" / "metrics.json").read_text())
     recs = {r["quantity"]: r for r in m["grid_convergence"]["records"]}
-    assert set(recs) == {"crater_depth_m", "crater_depth_smoothed_m", "crater_area_m2", "crater_area_fixed_m2"}
+    fixed = {fixed_depth_key(d0, sm) for d0 in FIXED_DEPTHS_M for sm in (False, True)}
+    assert set(recs) == {"crater_depth_m", "crater_depth_smoothed_m", "crater_area_m2", "crater_area_fixed_m2"} | fixed
     names = ["res-v200-dx2.5um", "v200-a0", "res-v200-dx10um"]   # finest first
+    # the material 2.5 um deep lies above the top row's centre at dx 10 um: missing there, not guessed
+    for sm in (False, True):
+        assert recs[fixed_depth_key(2.5e-6, sm)]["missing_in"] == ["res-v200-dx10um"]
+        assert recs[fixed_depth_key(2.5e-6, sm)]["three_grid"] is None
+
+    def value(name, key):   # the fixed-depth displacements come from the run's final positions
+        o = out[name]
+        if key in fixed and key not in o.metrics:
+            with np.load(o.folder.path / "fields.npz") as z:
+                return fixed_depth_metrics(o.spec.config, z["final_x_m"])[key]
+        return o.metrics[key]
+
     for key, r in recs.items():
-        f1, f2, f3 = (out[n].metrics[key] for n in names)
+        if r.get("missing_in"):
+            continue
+        f1, f2, f3 = (value(n, key) for n in names)
         assert r["values"] == pytest.approx([f1, f2, f3], rel=1e-12)
         assert r["dx_m"] == pytest.approx([2.5e-6, 5e-6, 10e-6], rel=1e-12)
         g = r["three_grid"]
