@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -30,6 +30,7 @@ help:
 	@echo "  make ch5-convergence – ch5 plus its grid-convergence set (three depths at dx 5/2.5/1.25 um; reuses ch5's runs)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
+	@echo "  make calibrate-lammps – the same calibration on LAMMPS bpm/rotational, YADE beside it (issue #26)"
 	@echo "  make ch6      – DEM cutting of the columnar coating (SPEC §2; needs make calibrate)"
 	@echo "  make ch6-fidelity – the periodic slab and rows of 2 and 6 against the full 8 x 6 model, 3 packings each (all archived: reports in seconds)"
 	@echo "  make ch7      – image-based 2D indentation and impact (SPEC §3; needs make calibrate)"
@@ -155,6 +156,12 @@ calibrate: setup
 # resumes from results/calibration-size/; `python -m calibration size --estimate` prices it first
 calibrate-size: setup
 	cd $(ROOT) && $(PY) -m calibration size --workers $(WORKERS)
+
+# the bond calibration on LAMMPS bpm/rotational beside YADE's (issue #26): the same targets, specimens
+# and packings, YADE's tests at tbc.json beside it; results/calibration-lammps/, report
+# reports/calibration-lammps/ (17 min with nothing cached on the 2-core EPYC, 2026-12-25)
+calibrate-lammps: setup
+	cd $(ROOT) && OMP_NUM_THREADS=1 $(PY) -m lammps_inputs.calibrate_bpm --max-iterations 20
 
 ch6: setup
 	$(STUDY_RUN) ch6 --workers $(WORKERS)

@@ -65,6 +65,20 @@ nu 0.2003 ± 0.0091 / 0.1997 ± 0.0089, UCS 529.5 ± 56 / 504.5 ± 2.9 MPa (+3.8
 Two of the three LAMMPS beams (seeds 1, 3) carry load again after their first cracks and
 reach the 2 % deflection limit without the stop rule's drop (uncapped bond moments, the
 effect YADE's moment cap removes): their K is the load on that reloading branch.
+
+Measured again 2026-12-25 on a fresh machine (the 2-core AVX2-only AMD EPYC, one LAMMPS rank,
+``--max-iterations 20``, the YADE reference tests run beside it on the other core's share; no
+cache): converged at iteration 10 (all four within tolerance), 585 s of LAMMPS runs (387 s from
+the first to the last optimisation run, 69 runs computed; bends 199 s) and 7 min 24 s for the
+nine YADE tests at tbc.json.  Calibrated point: E_c 56.01 GPa, ks/kn 0.2095, sigma_t 39.02 MPa,
+c 66.76 MPa (c/sigma_t 1.71), within 0.5 % of the point of 2026-12-18 but for c (+0.8 %).
+LAMMPS against YADE: E 40.00 ± 2.25 / 40.01 ± 2.20 GPa, nu 0.2001 ± 0.0090 / 0.1997 ± 0.0089,
+UCS 517.4 ± 65.4 / 504.5 ± 2.9 MPa (+2.5 %), T 22.30 ± 0.40 / 22.26 ± 0.58 MPa, K 0.168 ±
+0.063 / 0.186 ± 0.090 MPa m^0.5.  The UCS of the iterates jumped by -20 % to +28 % between
+nearby points (iterations 1-9) and its sd over the three packings is 12.6 %, so its standard
+error of the mean (7 %) is twice the 3 % tolerance: that this run met the tolerance and the run
+of 2026-12-18 (+3.8 %) did not is within the noise, not a better calibration.  Resolving UCS to
+3 % would take about (12.6 / 1.5)^2 = 70 packings, or larger specimens (the YADE UCS sd is 0.6 %).
 """
 from __future__ import annotations
 
