@@ -504,7 +504,11 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
               "Richardson value and Roache's GCI of the finest run (safety factor 1.25) from the three finest "
               "runs; with four or more runs also the next coarser triple's order and a least-squares fit over all "
               "(Eça & Hoekstra 2014). A sequence that oscillates or diverges has no order or Richardson value and "
-              f"says so in the last column. Goal: GCI of the finest run below {100 * cfg.gci_goal:g} %."
+              f"says so in the last column. Goal: GCI of the finest run below {100 * cfg.gci_goal:g} %. "
+              "The crater depth is that of the top particle row, a layer dx/2 deep and one particle thick; the "
+              f"displacement of the material {' and '.join(f'{d * 1e6:g}' for d in FIXED_DEPTHS_M)} µm deep follows the "
+              "same material at every dx (interpolated between the rows that bracket it; missing at a dx whose top "
+              "row's centre lies below it)."
               + (f" The last series repeats 200 m/s with a {cfg.window_check_s * 1e9:g} ns window, to see whether the "
                  "crater converges once the sphere has stopped." if cfg.window_check_s > 0 else ""))
     convergence_table(page, recs, "Grid convergence per V_z (values in the quantity's unit)", "grid_convergence.csv")
