@@ -145,14 +145,14 @@ kept) the peak surface depression at dx 5 / 2.5 / 1.25 / 0.625 µm is 0.52 / 0.9
 at 200 m/s (p = 0.72, Richardson 1.44 µm, GCI 19 %) and 0.17 / 0.36 / 0.52 / 0.61 µm at 100 m/s (p
 = 0.85, GCI 23 %), while the contact time converges (38.0 ns at 200 m/s, p = 1.4, GCI 4.6 %).  The
 sphere and the coating are different bodies, so only pressure and viscosity act across the
-interface, at the kernel's reach: at 200 m/s the gap between the sphere's lowest surface and the
-depressed surface at peak is 1.40 / 0.53 / 0.20 / 0.05 µm (0.28 / 0.21 / 0.16 / 0.08 dx), and the
-depression grows as it closes.  An error of this kind weighs less against the 12-14 µm craters of
-the fast impacts than against the 2-8 µm ones of the slow ones, likely why only the former converge
-(not shown).  A contact that acts at the particles' surfaces (a dx-scaled contact distance, or the
-crater measured from the sphere's lowest point) is the next thing to try.  The production therefore
-stays without the crack band and without the switch; neither set meets the 5 % goal at 100 and 200
-m/s.
+interface, at the kernel's reach: at 200 m/s the peak surface depression less the sphere's peak
+penetration (a gap across the interface) is 1.40 / 0.53 / 0.20 / 0.05 µm (0.28 / 0.21 / 0.16 / 0.08
+dx), and the depression grows as it closes.  An error of this kind weighs less against the 12-14 µm
+craters of the fast impacts than against the 2-8 µm ones of the slow ones, likely why only the
+former converge (not shown).  A contact that acts at the particles' surfaces (a dx-scaled contact
+distance, or the crater measured from the sphere's lowest point) is the next thing to try.  The
+production therefore stays without the crack band and without the switch; neither set meets the 5 %
+goal at 100 and 200 m/s.
 
 The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
