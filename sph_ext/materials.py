@@ -25,6 +25,8 @@ ALUMINA_MG = dict(rho0=3420.0, C=9003.0, S1=-3.06, S2=2.350, S3=-0.383, gamma0=1
 WATER_MG = dict(rho0=1000.0, C=1480.0, S1=2.56, S2=-1.986, S3=0.2286, gamma0=0.4934, a=0.0)
 JH2_SPEC = dict(A=0.93, B=0.31, C=0.0, M=0.6, N=0.6, HEL=2.79e9, P_HEL=1.46e9, T=0.2e9, D1=0.005, D2=1.0)
 JH2_K1 = 130.95e9
+#: floor of the JH-2 fracture strain (the default of :func:`jh2`)
+JH2_EFMIN = 1e-8
 
 
 # ------------------------------------------------------------------------------------ EOS
@@ -90,7 +92,7 @@ def j2(G: float, Y0: float, H: float = 0.0) -> _core.StrengthParams:
 
 
 def jh2(G: float, A: float, B: float, C: float, M: float, N: float, HEL: float, P_HEL: float, T: float,
-        D1: float, D2: float, eps0: float = 1.0, SFMAX: float = 1e300, EFMIN: float = 1e-8) -> _core.StrengthParams:
+        D1: float, D2: float, eps0: float = 1.0, SFMAX: float = 1e300, EFMIN: float = JH2_EFMIN) -> _core.StrengthParams:
     """Johnson-Holmquist 2 (1994); strengths normalised by sigma_HEL = 1.5 (HEL - P_HEL)."""
     q = _core.StrengthParams()
     q.kind = _core.StrengthKind.jh2
@@ -143,7 +145,7 @@ def alumina(strength: str = "elastic", fracture_strain_scale: float = 1.0) -> _c
         s = elastic(G)
     else:
         q = dict(JH2_SPEC, D1=JH2_SPEC["D1"] * fracture_strain_scale)
-        s = jh2(G, **q, EFMIN=1e-8 * fracture_strain_scale)
+        s = jh2(G, **q, EFMIN=JH2_EFMIN * fracture_strain_scale)
     return material(mie_gruneisen_eos(**ALUMINA_MG), s)
 
 

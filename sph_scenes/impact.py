@@ -254,11 +254,11 @@ def displacement_at_depth(x0: np.ndarray, x1: np.ndarray, z_surface: float, dx: 
     w = depth0_m / dx - 0.5 - k
     vals = []
     for row in (k, k + 1):
-        z_row = z_surface - row * dx   # crater() takes the row whose initial z lies within dx below this
-        below = x0[:, -1] <= z_row
-        if not np.any(x0[below, -1] > z_row - dx):
+        z_row = z_surface - row * dx   # the row's initial z lies within dx below this
+        sel = (x0[:, -1] <= z_row) & (x0[:, -1] > z_row - dx)
+        if not sel.any():
             raise ValueError(f"depth0_m = {depth0_m:.3g} m: no particle row at {(row + 0.5) * dx:.3g} m depth")
-        c = crater(x0[below], x1[below], z_row, dx, dim, 0.0, smoothing_m=smoothing_m)
+        c = crater(x0[sel], x1[sel], z_row, dx, dim, 0.0, smoothing_m=smoothing_m)   # the row as its top row
         vals.append((c["depth_m"], c["depth_smoothed_m"]))
     return dict(max_m=(1 - w) * vals[0][0] + w * vals[1][0], smoothed_m=(1 - w) * vals[0][1] + w * vals[1][1])
 
