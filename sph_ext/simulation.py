@@ -71,6 +71,11 @@ class Simulation:
     pair's Pi_ij times (f_i + f_j)/2, f = |div v| / (|div v| + |curl v| + av_switch_eps c/h),
     av_switch_eps 1e-4; ~1 in compression, ~0 in shear and rotation; ``solver.av_factor`` reads f
     back). Any other value is rejected with a ValueError.
+
+    Bodies (``add_block(body=...)``) meet by compressive pressure and AV at the kernel's reach by
+    default; ``interbody_coupling=True`` glues them; ``interbody_contact=True`` makes them touch: a
+    frictionless penalty where the particles' surfaces overlap, with the materials' own stiffness
+    times ``contact_stiffness`` (see ``sph_ext/README.md``). The two exclude each other.
     """
 
     def __init__(self, dim: int, kernel: str = "wendland", **options):

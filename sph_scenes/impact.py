@@ -14,8 +14,11 @@ Model (stated reductions):
   and bottom and that band damps the outgoing waves (:mod:`sph_ext.absorbing`, c the alumina
   longitudinal speed from the Mie–Grüneisen C and G, ``absorbing_strength`` = ζ_max L / c): a
   coating on a substrate thick enough that nothing returns within the window.
-* Sphere–coating interface: different bodies, so only compressive pressure and artificial
-  viscosity act across it (no adhesion, frictionless).
+* Sphere–coating interface: different bodies, no adhesion, frictionless.  ``interbody =
+  "pressure"`` (default): only compressive pressure and artificial viscosity act across it, at the
+  kernel's reach, so the bodies meet across a gap of a fraction of h; ``"contact"``: a penalty
+  that acts only where the particles' surfaces overlap, with the stiffness of the material
+  between the centres (``SolverParams.interbody_contact``, ``pair_terms::contact_coef``).
 * 2D is plane strain (a cylinder, not a sphere): the reduction is measured against 3D by the
   study (run ``ref3d-*``).
 
@@ -39,6 +42,7 @@ import numpy as np
 from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
 from tbcrun import Config, param
+from tbcrun.config import replace
 
 RHO_ALUMINA = 3420.0
 G_ALUMINA = 108e9
@@ -67,6 +71,16 @@ class ImpactConfig(Config):
                            "from shear flow (issue #24; 'none' is the plain Monaghan form)",
                            choices=("none", "balsara"), record_default=False)
     cfl: float = param(0.3, doc="CFL number", gt=0.0, le=1.0)
+    lattice_jitter: float = param(0.0, doc="random displacement of the block's particles from their lattice sites, "
+                                  "uniform in +-lattice_jitter dx along each axis (seeded by ``seed``; 0: the perfect "
+                                  "lattice). A perturbation far below any physical scale: an ensemble of seeds says "
+                                  "how much of a result the lattice's symmetry sets (issue #24)", ge=0.0, lt=0.5,
+                                  record_default=False)
+    seed: int = param(0, doc="seed of the lattice jitter", ge=0, record_default=False)
+    interbody: str = param("pressure", doc="how the sphere and the coating meet: 'pressure' (compressive pressure "
+                           "and AV across the interface at the kernel's reach) or 'contact' (a frictionless penalty "
+                           "where the particles' surfaces overlap, with the materials' own stiffness; issue #24; "
+                           "SolverParams.interbody_contact)", choices=("pressure", "contact"), record_default=False)
     damage_reference_dx_m: float = param(0.0, unit="m", doc="crack band of the JH-2 layer's damage: its "
                                          "fracture strain scaled by this dx over the run's dx, so that the "
                                          "damage energy per crack area does not change with dx (issue #24; "
@@ -93,7 +107,8 @@ def build(cfg: ImpactConfig):
     from geometry.spheres import sph_disc, sph_sphere
 
     d, dx = cfg.dim, cfg.dx_m
-    sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, av_switch=cfg.av_switch, cfl=cfg.cfl)
+    sim = sx.Simulation(d, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, av_switch=cfg.av_switch, cfl=cfg.cfl,
+                        interbody_contact=cfg.interbody == "contact")
     scale = M.crack_band_scale(dx, cfg.damage_reference_dx_m) if cfg.damage_reference_dx_m > 0 else 1.0
     top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic",
                                      fracture_strain_scale=scale))
@@ -216,7 +231,11 @@ def block_lattice(cfg: ImpactConfig) -> np.ndarray:
     import sph_ext as sx
 
     d, hw, L = cfg.dim, 0.5 * cfg.width_m, cfg.absorbing_layer_m
-    return np.asarray(sx.lattice([-hw - L] * (d - 1) + [-cfg.depth_m - L], [hw + L] * (d - 1) + [0.0], cfg.dx_m))
+    x = np.asarray(sx.lattice([-hw - L] * (d - 1) + [-cfg.depth_m - L], [hw + L] * (d - 1) + [0.0], cfg.dx_m))
+    if cfg.lattice_jitter > 0:   # the same draw for the same seed: the measures rebuild these positions
+        rng = np.random.default_rng(cfg.seed)
+        x = x + rng.uniform(-cfg.lattice_jitter, cfg.lattice_jitter, x.shape) * cfg.dx_m
+    return x
 
 
 def _in_layer(cfg: ImpactConfig, xb: np.ndarray) -> np.ndarray:
@@ -224,7 +243,11 @@ def _in_layer(cfg: ImpactConfig, xb: np.ndarray) -> np.ndarray:
 
 
 def surface_z(cfg: ImpactConfig, xb: np.ndarray | None = None) -> float:
-    """The original surface [m]: the top particle row's centre + dx/2."""
+    """The original surface [m]: the top particle row's centre + dx/2, that of the lattice sites
+    (a jittered lattice keeps its nominal surface)."""
+    if cfg.lattice_jitter > 0:
+        xb = None
+        cfg = replace(cfg, lattice_jitter=0.0)
     xb = block_lattice(cfg) if xb is None else xb
     return float(xb[:, -1].max()) + 0.5 * cfg.dx_m
 

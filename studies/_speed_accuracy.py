@@ -4,13 +4,16 @@ Shared by the fidelity studies (``ch6-fidelity``, ``ch7-fidelity``): the relativ
 change of named scalar results against the first (most faithful) run, and the
 chart of wall time against that change from which a study's quick fidelity is
 chosen; and, for the SPH studies, the expected cost of a run at a finer spacing or
-with an absorbing layer.
+with an absorbing layer, the grid-convergence tables, and the means of ensembles of
+seeded runs at each spacing (a jittered lattice) with the resolution of their changes.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
+
+import numpy as np
 
 Quantity = Callable[[dict], float]
 
@@ -167,6 +170,77 @@ def convergence_records(series: Mapping[str, Sequence], quantities: Sequence[Con
                 continue
             out.append(convergence_record(case, q, dx, [o.metrics[q.key] for o in runs], wall, names,
                                           production_dx_m, goal))
+    return out
+
+
+@dataclass(frozen=True)
+class _EnsembleSpec:
+    name: str
+    config: object
+
+
+@dataclass(frozen=True)
+class EnsembleMean:
+    """The mean of the runs of one resolution that differ only in a seed (an outcome-like record:
+    ``spec.name``, ``spec.config`` of the first run, ``metrics`` = the mean of every numeric metric,
+    with ``<key>_sd`` its sample standard deviation, ``<key>_se`` its standard error and
+    ``ensemble_n`` the number of runs), so that :func:`convergence_records` takes the means."""
+
+    spec: _EnsembleSpec
+    metrics: dict
+    members: tuple
+    wall_time_s: float | None = None
+
+
+def ensemble_means(runs: Sequence, dx_key: str = "dx_m") -> list[EnsembleMean]:
+    """Group ``runs`` (outcomes with ``metrics[dx_key]``) by dx and average each group's numeric
+    metrics; a metric missing or None in any member is left out of that group's mean."""
+    groups: dict[float, list] = {}
+    for o in runs:
+        groups.setdefault(round(float(o.metrics[dx_key]), 15), []).append(o)
+    out = []
+    for dx in sorted(groups, reverse=True):
+        g = groups[dx]
+        keys = [k for k, v in g[0].metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        m = {}
+        for k in keys:
+            vals = [o.metrics.get(k) for o in g]
+            if any(not isinstance(v, (int, float)) or isinstance(v, bool) for v in vals):
+                continue
+            a = np.asarray(vals, float)
+            m[k] = float(a.mean())
+            sd = float(a.std(ddof=1)) if len(a) > 1 else 0.0
+            m[f"{k}_sd"], m[f"{k}_se"] = sd, sd / math.sqrt(len(a))
+        m["ensemble_n"] = len(g)
+        base = g[0].spec.name.rsplit("-s", 1)[0]
+        out.append(EnsembleMean(_EnsembleSpec(f"{base} (mean of {len(g)})", g[0].spec.config), m, tuple(g)))
+    return out
+
+
+def ensemble_table(page, series: Mapping[str, Sequence[EnsembleMean]], quantities: Sequence[ConvergenceQuantity],
+                   caption: str, csv_name: str) -> dict:
+    """Per case and quantity, per dx: mean +- sd (n runs), and per refinement the change of the mean
+    over its combined standard error, z = (f_fine - f_coarse) / sqrt(SE_fine^2 + SE_coarse^2): a
+    |z| below 2 is a change the ensemble does not resolve.  Returns the same as JSON-ready dicts."""
+    rows, out = [], {}
+    for case, means in series.items():
+        means = sorted(means, key=lambda e: -e.metrics["dx_m"])
+        for q in quantities:
+            if any(q.key not in e.metrics for e in means):
+                continue
+            pts = [dict(dx_m=e.metrics["dx_m"], n=e.metrics["ensemble_n"], mean=e.metrics[q.key],
+                        sd=e.metrics[f"{q.key}_sd"], se=e.metrics[f"{q.key}_se"]) for e in means]
+            for a, b in zip(pts, pts[1:]):
+                se = math.hypot(a["se"], b["se"])
+                b["z_vs_coarser"] = (b["mean"] - a["mean"]) / se if se > 0 else None
+            out.setdefault(case, {})[q.key] = pts
+            rows.append([case, f"{q.label} ({q.unit})"]
+                        + [f"{p['mean'] * q.scale:.4g} ± {p['sd'] * q.scale:.2g} ({p['n']})" for p in pts]
+                        + ["; ".join("—" if p.get("z_vs_coarser") is None else f"{p['z_vs_coarser']:+.1f}"
+                                     for p in pts[1:])])
+    dxs = sorted({p["dx_m"] for c in out.values() for q in c.values() for p in q}, reverse=True)
+    page.table(caption, ["case", "quantity"] + [f"dx {d * 1e6:g} µm: mean ± sd (n)" for d in dxs]
+               + ["z of each refinement (change / combined SE)"], rows, csv_name=csv_name)
     return out
 
 

@@ -168,6 +168,7 @@ import numpy as np
 
 from sph_scenes.impact import FIXED_DEPTHS_M, ImpactConfig, fixed_depth_key, fixed_depth_metrics
 from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_records, convergence_table,
+                                     ensemble_means, ensemble_table,
                                      layer_cost, resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
@@ -187,6 +188,12 @@ class ImpactStudyConfig(Config):
     resolution_vz_m_per_s: tuple[float, ...] = param((200.0,), unit="m/s",
                                                      doc="V_z of the resolution series (normal incidence; "
                                                          "make ch3-convergence: every V_z of the design)", gt=0.0)
+    resolution_seeds: tuple[int, ...] = param((), doc="seeds of the resolution series: each point runs once per seed "
+                                                  "on a lattice jittered by resolution_jitter dx, and the grid "
+                                                  "convergence takes the means (empty: one run on the perfect lattice; "
+                                                  "make ch3-convergence-ensemble)", ge=0)
+    resolution_jitter: float = param(0.01, doc="lattice jitter of the seeded resolution runs (fraction of dx; "
+                                               "scene.lattice_jitter)", gt=0.0, lt=0.5)
     gci_goal: float = param(0.05, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
     window_check_s: float = param(0.0, unit="s", doc="a longer window after contact for the 200 m/s normal impact "
                                                      "at every dx of the resolution series (0: none; make "
@@ -231,6 +238,13 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
     normal_vz = [r.config.vz_m_per_s for r in runs if r.config.vx_m_per_s == 0.0]
     for vz in cfg.resolution_vz_m_per_s:
         for dx in cfg.resolution_dx_m:
+            for seed in cfg.resolution_seeds:   # an ensemble per point: the main dx too (the matrix has no jitter)
+                runs.append(RunSpec(f"{_res_name(vz, dx)}-s{seed}",
+                                    replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=vz, frames=0,
+                                            lattice_jitter=cfg.resolution_jitter, seed=seed),
+                                    cost=resolution_cost(cfg.scene.dx_m, dx)))
+            if cfg.resolution_seeds:
+                continue
             if math.isclose(dx, cfg.scene.dx_m) and any(math.isclose(vz, v) for v in normal_vz):
                 continue   # the matrix run is the point at the main resolution
             runs.append(RunSpec(_res_name(vz, dx), replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=vz, frames=0),
@@ -485,12 +499,15 @@ def _add_fixed_depths(outcome) -> None:
 
 
 def _resolution_series(cfg: ImpactStudyConfig, main, res) -> dict:
-    """Per V_z of the resolution series: its runs at every dx, the matrix run at the main dx included."""
+    """Per V_z of the resolution series: its runs at every dx, the matrix run at the main dx included
+    (with seeds: the jittered runs only, averaged later)."""
     series = {}
     for vz in cfg.resolution_vz_m_per_s:
         runs = [o for o in res if o.spec.name.startswith("res-") and math.isclose(o.spec.config.vz_m_per_s, vz)]
-        runs += [o for o in main if o.spec.config.vx_m_per_s == 0.0 and math.isclose(o.spec.config.vz_m_per_s, vz)
-                 and math.isclose(o.spec.config.dx_m, cfg.scene.dx_m)][:1]
+        if not cfg.resolution_seeds:
+            runs += [o for o in main if o.spec.config.vx_m_per_s == 0.0
+                     and math.isclose(o.spec.config.vz_m_per_s, vz)
+                     and math.isclose(o.spec.config.dx_m, cfg.scene.dx_m)][:1]
         if runs:
             series[f"V_z {vz:g} m/s"] = runs
     win = [o for o in res if o.spec.name.startswith("win")]
@@ -506,6 +523,9 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
     for runs in series.values():
         for o in runs:
             _add_fixed_depths(o)
+    ensemble = None
+    if cfg.resolution_seeds:   # the grid convergence of the ensemble means
+        series = {case: ensemble_means(runs) for case, runs in series.items()}
     recs = convergence_records(series, CONVERGENCE_QUANTITIES, cfg.scene.dx_m, cfg.gci_goal)
     dxs = sorted({o.metrics["dx_m"] for runs in series.values() for o in runs})
     page.heading("Grid convergence and speed against accuracy")
@@ -522,6 +542,15 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
               "row's centre lies below it)."
               + (f" The last series repeats 200 m/s with a {cfg.window_check_s * 1e9:g} ns window, to see whether the "
                  "crater converges once the sphere has stopped." if cfg.window_check_s > 0 else ""))
+    if cfg.resolution_seeds:
+        page.text(f"Ensembles: every point of the series is run {len(cfg.resolution_seeds)} times, the block's "
+                  f"particles displaced from their lattice sites by a uniform ±{cfg.resolution_jitter:g} dx along each "
+                  "axis (seeds " + ", ".join(str(s) for s in cfg.resolution_seeds) + "), and the grid convergence "
+                  "below takes the means. A perturbation this small changes nothing physical; what it changes is "
+                  "what the perfect lattice's symmetry sets. The table of the means gives each refinement's change "
+                  "over its combined standard error (|z| < 2: a change the ensemble does not resolve).")
+        ensemble = ensemble_table(page, series, CONVERGENCE_QUANTITIES[:3] + CONVERGENCE_QUANTITIES[4:5],
+                                  "Ensemble means per dx (mean ± sd, runs)", "ensemble.csv")
     convergence_table(page, recs, "Grid convergence per V_z (values in the quantity's unit)", "grid_convergence.csv")
     convergence_chart(page, recs, "speed_accuracy",
                       "Error against the Richardson value of the three finest runs (else against the finest run, "
@@ -533,6 +562,8 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
                 for runs in series.values() for o in sorted(runs, key=lambda o: o.metrics["dx_m"])],
                csv_name="resolution.csv")
     out = dict(records=recs)
+    if ensemble is not None:
+        out["ensemble"] = dict(seeds=list(cfg.resolution_seeds), jitter=cfg.resolution_jitter, means=ensemble)
     depth = [r for r in recs if r["quantity"] == "crater_depth_m"]
     ok = [r for r in depth if r["three_grid"] and r["three_grid"]["kind"] == "monotonic"]
     if len(ok) >= 2 and len(ok) == len(depth):

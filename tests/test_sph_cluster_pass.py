@@ -3,7 +3,7 @@
 The scalar pass is the one the verification tests (wave speed, plate, rings, bar, Sod...) check
 against exact solutions; the cluster pass evaluates the same terms in another order, so on the
 same state both must give the same rates to rounding, in 2D and 3D, with either kernel, with
-and without artificial stress, on one body, on two bodies (interface rule) and on two coupled
+and without artificial stress, on one body, on two bodies (interface rule, or the surface contact) and on two coupled
 bodies, with heat conduction, in the two-pass form a Newtonian fluid needs, serial and on two
 threads (its per-thread sums). Its pair forces must also cancel in the total momentum, as the
 scalar pass's do."""
@@ -20,8 +20,9 @@ DX = 2e-6
 
 
 def _sim(dim, n_side, *, cluster, art=0.0, bodies=1, coupled=False, kernel="wendland", seed=3, **opts):
+    # coupled: False (the interface rule), True (glued) or "contact" (interbody_contact)
     sim = sx.Simulation(dim, kernel=kernel, av_alpha=1.0, av_beta=2.0, art_stress_eps=art, cluster_pass=cluster,
-                        interbody_coupling=coupled, **opts)
+                        interbody_coupling=coupled is True, interbody_contact=coupled == "contact", **opts)
     m = sim.add_material(M.zirconia())
     x = sx.lattice([0.0] * dim, [n_side * DX] * dim, DX)
     rng = np.random.default_rng(seed)
@@ -62,7 +63,7 @@ CASES = [(2, 24), (3, 9)]
 @pytest.mark.parametrize("dim,n_side", CASES)
 @pytest.mark.parametrize("kernel", ["wendland", "cubic"])
 @pytest.mark.parametrize("art", [0.0, 0.3])
-@pytest.mark.parametrize("bodies,coupled", [(1, False), (2, False), (2, True)])
+@pytest.mark.parametrize("bodies,coupled", [(1, False), (2, False), (2, True), (2, "contact")])
 def test_cluster_pass_gives_the_scalar_rates(dim, n_side, kernel, art, bodies, coupled):
     out = []
     for cluster in (True, False):
@@ -134,10 +135,10 @@ def test_scalar_pass_where_the_cluster_pass_does_not_apply(dim, opts):
     assert sim.solver.pair_pass_used == "scalar"
 
 
-def _sim_materials(dim, n_side, mats, *, cluster, heat=False, seed=5):
+def _sim_materials(dim, n_side, mats, *, cluster, heat=False, seed=5, **opts):
     """Two bodies side by side (lower: mats[0], upper: mats[1]), random velocities, and with heat a
     random temperature field."""
-    sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, cluster_pass=cluster, heat=heat)
+    sim = sx.Simulation(dim, av_alpha=1.0, av_beta=2.0, cluster_pass=cluster, heat=heat, **opts)
     ids = [sim.add_material(m) for m in mats]
     x = sx.lattice([0.0] * dim, [n_side * DX] * dim, DX)
     rng = np.random.default_rng(seed)
@@ -155,20 +156,23 @@ def _sim_materials(dim, n_side, mats, *, cluster, heat=False, seed=5):
 @needs_avx2
 @pytest.mark.usefixtures("sph_serial")
 @pytest.mark.parametrize("dim,n_side", CASES)
-@pytest.mark.parametrize("case", ["heat", "heat_one_conductor", "newtonian", "newtonian_heat"])
+@pytest.mark.parametrize("case", ["heat", "heat_one_conductor", "newtonian", "newtonian_heat", "balsara_contact"])
 def test_cluster_pass_heat_and_two_pass_modes(dim, n_side, case):
     """Heat conduction (fused), a body without conductivity beside a conductor (the k_j = 0 lanes),
     and the kinematics + force passes of a Newtonian fluid on a JH-2 solid (the jet's case), with and
-    without heat: the same rates as the scalar pass."""
+    without heat, and the two passes of Balsara's switch on two solids in surface contact (alumina on
+    zirconia: contact_coef with unequal moduli): the same rates as the scalar pass."""
     insulator = M.material(M.linear_eos(3000.0, 5000.0), M.elastic(3e10))
     water = M.water()
     water.thermal.k, water.thermal.cp = 0.6, 4180.0
     mats = {"heat": (M.zirconia(), M.zirconia()), "heat_one_conductor": (M.zirconia(), insulator),
-            "newtonian": (M.zirconia(), M.water()), "newtonian_heat": (M.zirconia(), water)}[case]
+            "newtonian": (M.zirconia(), M.water()), "newtonian_heat": (M.zirconia(), water),
+            "balsara_contact": (M.zirconia(), M.alumina())}[case]
     heat = "heat" in case
+    opts = dict(av_switch="balsara", interbody_contact=True) if case == "balsara_contact" else {}
     out = []
     for cluster in (True, False):
-        sim = _sim_materials(dim, n_side, mats, cluster=cluster, heat=heat)
+        sim = _sim_materials(dim, n_side, mats, cluster=cluster, heat=heat, **opts)
         s = sim.solver
         s.run_steps(2)
         s.compute_rates()

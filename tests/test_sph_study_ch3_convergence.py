@@ -144,3 +144,77 @@ def test_impact_scene_passes_the_av_switch_to_the_solver_and_keeps_run_identitie
     assert not ids & with_on
     with pytest.raises(ConfigError, match="av_switch"):
         ImpactConfig(av_switch="cullen")
+
+
+def test_impact_scene_contact_and_jitter_options_keep_run_identities():
+    """``interbody``, ``lattice_jitter`` and ``seed`` reach the scene; their defaults leave every
+    cached run's identity as it was, and each non-default value is a run of its own."""
+    from sph_scenes.impact import build, surface_z
+    from tbcrun.config import ConfigError, replace
+
+    cfg = ImpactConfig(dim=2, dx_m=10e-6)
+    assert build(replace(cfg, interbody="contact"))[0].describe()["params"]["interbody_contact"] is True
+    assert build(cfg)[0].describe()["params"]["interbody_contact"] is False
+    ids = {s.run_id for s in STUDY.design(STUDY.config())}
+    same = STUDY.config(data={"scene": {"interbody": "pressure", "lattice_jitter": 0.0, "seed": 0}})
+    assert ids == {s.run_id for s in STUDY.design(same)}
+    for change in ({"interbody": "contact"}, {"lattice_jitter": 0.01}):
+        assert not ids & {s.run_id for s in STUDY.design(STUDY.config(data={"scene": change}))}
+    with pytest.raises(ConfigError, match="interbody"):
+        ImpactConfig(interbody="glue")
+    with pytest.raises(ConfigError, match="lattice_jitter"):
+        ImpactConfig(lattice_jitter=0.5)
+    # the jitter: bounded by a dx along each axis, the same draw for the same seed, another for
+    # another seed, the nominal surface kept
+    x0 = block_lattice(cfg)
+    j1 = block_lattice(replace(cfg, lattice_jitter=0.01, seed=1))
+    d = (j1 - x0) / cfg.dx_m
+    assert np.abs(d).max() <= 0.01 and np.abs(d).max() > 0.009
+    assert abs(d.mean()) < 1e-3 and np.std(d) == pytest.approx(0.01 / math.sqrt(3.0), rel=0.05)   # uniform
+    assert np.array_equal(j1, block_lattice(replace(cfg, lattice_jitter=0.01, seed=1)))
+    assert not np.array_equal(j1, block_lattice(replace(cfg, lattice_jitter=0.01, seed=2)))
+    assert surface_z(replace(cfg, lattice_jitter=0.01, seed=1)) == surface_z(cfg)
+
+
+def test_ensemble_means_and_the_resolution_of_their_changes():
+    """studies._speed_accuracy.ensemble_means / ensemble_table on hand-made outcomes: the mean,
+    sample sd and SE per dx, and z = change / combined SE against numpy's."""
+    from types import SimpleNamespace
+
+    from studies._speed_accuracy import ConvergenceQuantity, ensemble_means, ensemble_table
+
+    vals = {10e-6: [1.0, 1.2, 1.1], 5e-6: [2.0, 2.4], 2.5e-6: [2.5, 2.5, 2.6, 2.4]}
+    runs = [SimpleNamespace(spec=SimpleNamespace(name=f"res-dx{dx * 1e6:g}um-s{k}", config=dx),
+                            metrics=dict(dx_m=dx, crater_depth_m=v * 1e-6, flag=True, note="x",
+                                         partial=None if k == 0 else 1.0))
+            for dx, vs in vals.items() for k, v in enumerate(vs)]
+    means = ensemble_means(runs)
+    assert [e.metrics["dx_m"] for e in means] == [10e-6, 5e-6, 2.5e-6]   # coarsest first
+    for e, (dx, vs) in zip(means, vals.items()):
+        a = np.asarray(vs) * 1e-6
+        assert e.metrics["ensemble_n"] == len(vs) and len(e.members) == len(vs)
+        assert e.metrics["crater_depth_m"] == pytest.approx(a.mean(), rel=1e-12)
+        assert e.metrics["crater_depth_m_sd"] == pytest.approx(a.std(ddof=1), rel=1e-12)
+        assert e.metrics["crater_depth_m_se"] == pytest.approx(a.std(ddof=1) / math.sqrt(len(a)), rel=1e-12)
+        assert "flag" not in e.metrics and "note" not in e.metrics and "partial" not in e.metrics
+        assert e.spec.name == f"res-dx{dx * 1e6:g}um (mean of {len(vs)})"
+    rows = []
+    page = SimpleNamespace(table=lambda caption, header, r, csv_name: rows.extend(r))
+    q = ConvergenceQuantity("crater_depth_m", "crater depth", 1e6, "µm")
+    out = ensemble_table(page, {"case": means}, [q], "t", "t.csv")["case"]["crater_depth_m"]
+    a, b = (np.asarray(vals[d]) for d in (10e-6, 5e-6))
+    z = (b.mean() - a.mean()) / math.hypot(a.std(ddof=1) / math.sqrt(3), b.std(ddof=1) / math.sqrt(2))
+    assert out[1]["z_vs_coarser"] == pytest.approx(z, rel=1e-9) and "z_vs_coarser" not in out[0]
+    assert len(rows) == 1 and rows[0][2] == "1.1 ± 0.1 (3)"
+
+
+def test_seeded_resolution_series_runs_every_point_on_every_seed():
+    """``resolution_seeds``: one jittered run per seed at every dx (the main dx too: the matrix run is
+    the perfect lattice, not a member), none without the jitter."""
+    cfg = STUDY.config(data={"resolution_seeds": (1, 2, 3), "resolution_jitter": 0.02,
+                             "resolution_dx_m": (5e-6, 2.5e-6), "resolution_vz_m_per_s": (200.0,)})
+    res = [s for s in STUDY.design(cfg) if s.name.startswith("res-")]
+    assert sorted(s.name for s in res) == sorted(f"res-v200-dx{d:g}um-s{k}" for d in (5, 2.5) for k in (1, 2, 3))
+    assert {(s.config.dx_m, s.config.seed, s.config.lattice_jitter) for s in res} == \
+        {(d, k, 0.02) for d in (5e-6, 2.5e-6) for k in (1, 2, 3)}
+    assert len({s.run_id for s in res}) == 6

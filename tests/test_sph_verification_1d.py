@@ -215,14 +215,14 @@ def test_sod_shock_tube():
 
 
 # ----------------------------------------------------------------------------- body-body contact
-def _two_bars(nx=80, rho2=1000.0, c2=800.0, G2=2.7e8):
+def _two_bars(nx=80, rho2=1000.0, c2=800.0, G2=2.7e8, **opts):
     L, v0 = 0.02, 20.0
     rho1, c1, G1 = 1000.0, 800.0, 2.7e8
     cL1 = math.sqrt(c1**2 + 4 * G1 / (3 * rho1))
     cL2 = math.sqrt(c2**2 + 4 * G2 / (3 * rho2))
     Z1, Z2 = rho1 * cL1, rho2 * cL2
     dx = L / nx
-    sim = sx.Simulation(1, av_alpha=1.0, av_beta=2.0, energy_tol=0.01)
+    sim = sx.Simulation(1, av_alpha=1.0, av_beta=2.0, energy_tol=0.01, **opts)
     m1 = sim.add_material(M.material(M.linear_eos(rho1, c1), M.elastic(G1)))
     m2 = sim.add_material(M.material(M.linear_eos(rho2, c2), M.elastic(G2)))
     x1 = -(np.arange(nx) + 0.5) * dx - 0.5 * dx
@@ -232,17 +232,22 @@ def _two_bars(nx=80, rho2=1000.0, c2=800.0, G2=2.7e8):
     s = sim.build()
     P0 = np.sum(s.mass * s.v[:, 0])
     i1 = nx // 2
-    ts, s1 = [], []
-    while s.time < 3.0 * L / min(cL1, cL2):
+    ts, s1, p2 = [], [], []
+    while s.time < 3.0 * L / min(cL1, cL2) + dx / v0:
         s.step()
         ts.append(s.time)
         s1.append(s.S[i1, 0, 0] - s.p[i1])
+        p2.append(np.sum(s.mass[nx:] * s.v[nx:, 0]))
     ts, s1 = np.array(ts), np.array(s1)
-    tau = ts * cL1 / L
+    # first contact: the step after which the target has gained momentum
+    t0 = ts[np.nonzero(np.abs(p2) > 1e-9 * abs(P0))[0][0]]
+    tau = (ts - t0) * cL1 / L   # time since first contact over the striker's transit time
     stress = np.median(s1[(tau > 0.8) & (tau < 1.2)]) / (-Z1 * Z2 * v0 / (Z1 + Z2))
     v1, v2 = np.mean(s.v[:nx, 0]) / v0, np.mean(s.v[nx:, 0]) / v0
     gap = (s.x[nx:, 0].min() - s.x[:nx, 0].max()) / dx
-    return dict(stress=stress, v1=v1, v2=v2, gap=gap, dP=np.sum(s.mass * s.v[:, 0]) - P0, P0=P0, drift=s.energy_drift)
+    t_first = t0 * v0 / dx   # in units of the time the striker needs to close the one-dx gap between the surfaces
+    return dict(stress=stress, v1=v1, v2=v2, gap=gap, dP=np.sum(s.mass * s.v[:, 0]) - P0, P0=P0, drift=s.energy_drift,
+                t_first=t_first, dt=float(s.dt) * v0 / dx)
 
 
 def test_two_bodies_equal_bars_exchange_velocity():
@@ -263,3 +268,38 @@ def test_two_bodies_different_materials_interface_stress():
     assert abs(r["stress"] - 1) < 0.05
     assert r["v1"] < 0  # the striker rebounds from the stiffer bar
     assert abs(r["dP"]) < 1e-12 * abs(r["P0"])
+
+
+def test_two_bodies_surface_contact_touches_at_the_surfaces():
+    """interbody_contact: the bars meet by a penalty acting where the particles' surfaces overlap.
+    Centres 2 dx apart, surfaces 1 dx apart: the contact starts when the striker has closed that
+    gap (t = dx / v0, to one step), where the interface rule acts at the kernel's reach (2h = 2.6 dx,
+    from the first step). In 1D the penalty has the bar's own stiffness M / dx, so the bars then
+    behave as one: interface stress Z v0 / 2, the striker stops, the target leaves at v0, energy and
+    momentum conserved (its work is held in the internal energy and given back)."""
+    r = _two_bars(interbody_contact=True)
+    ref = _two_bars()
+    print("surface contact", r, "| interface rule", ref)
+    assert abs(r["t_first"] - 1.0) < r["dt"] + 1e-9
+    assert ref["t_first"] < 2 * ref["dt"]
+    assert abs(r["stress"] - 1) < 0.05
+    assert abs(r["v1"]) < 0.04 and abs(r["v2"] - 1) < 0.04
+    assert r["gap"] > 1.0
+    assert abs(r["dP"]) < 1e-12 * abs(r["P0"])
+    assert r["drift"] < 1e-3
+
+
+def test_two_bodies_surface_contact_impedance_mismatch():
+    """The contact between bars of different impedance: interface stress Z1 Z2 v0 / (Z1 + Z2)."""
+    r = _two_bars(rho2=3000.0, c2=1500.0, G2=3e9, interbody_contact=True)
+    print("surface contact, impedance mismatch", r)
+    assert abs(r["stress"] - 1) < 0.05
+    assert r["v1"] < 0
+    assert abs(r["dP"]) < 1e-12 * abs(r["P0"])
+
+
+def test_surface_contact_rejects_bad_options():
+    for opts, msg in (({"interbody_contact": True, "interbody_coupling": True}, "exclude each other"),
+                      ({"interbody_contact": True, "contact_stiffness": 0.0}, "contact_stiffness")):
+        with pytest.raises(ValueError, match=msg):
+            _two_bars(nx=8, **opts)

@@ -250,6 +250,11 @@ void export_solver(py::module_& m) {
         .def_readwrite("kernel_correction", &SolverParams::kernel_correction)
         .def_readwrite("mechanics", &SolverParams::mechanics).def_readwrite("heat", &SolverParams::heat)
         .def_readwrite("adapt_h", &SolverParams::adapt_h).def_readwrite("interbody_coupling", &SolverParams::interbody_coupling)
+        .def_readwrite("interbody_contact", &SolverParams::interbody_contact,
+                       "bodies meet by a frictionless penalty where the particles' surfaces overlap (r < (s_i + s_j)/2, "
+                       "s = V^(1/D)) instead of pressure and AV at the kernel's reach (solver.hpp, pair_terms::contact_coef)")
+        .def_readwrite("contact_stiffness", &SolverParams::contact_stiffness,
+                       "kappa of interbody_contact: k_ij = kappa 2 M_i M_j/(M_i + M_j) d^(D-2), M = rho c^2 (> 0)")
         .def_readwrite("cfl", &SolverParams::cfl).def_readwrite("force_factor", &SolverParams::force_factor)
         .def_readwrite("visc_factor", &SolverParams::visc_factor).def_readwrite("heat_factor", &SolverParams::heat_factor)
         .def_readwrite("dt_fixed", &SolverParams::dt_fixed).def_readwrite("dt_max", &SolverParams::dt_max)

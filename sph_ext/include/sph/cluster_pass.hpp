@@ -11,7 +11,7 @@
 //
 // It evaluates exactly the terms of the scalar pass (continuity, velocity gradient, momentum with
 // Monaghan AV (with the optional Balsara switch) and the optional artificial stress with an integer exponent, energy, AV dissipation,
-// max mu, heat conduction; the body-interface rule), fused or as the kinematics and force passes
+// max mu, heat conduction; the body-interface rule or the interbody contact), fused or as the kinematics and force passes
 // of a Newtonian material, through the same functions (pair_terms.hpp, templated on the number
 // type like the kernel's f_dfq); only the order of the sums differs (agreement to rounding is tested in tests/test_sph_cluster_pass.py).  The solver
 // uses it in 2D and 3D when the CPU has AVX2 + FMA (checked at run time; the library itself is
@@ -71,7 +71,8 @@ template <int D> struct ClusterCols {
                          R = A + D * D,   // artificial stress R, D x D
                          T = R + D * D, KT = T + 1, CPF = T + 2,   // temperature, conductivity, 1 where c_p > 0
                          BAL = T + 3,   // Balsara factor of the AV switch (kFrc with av_switch Balsara)
-                         NF = T + 4;
+                         SP = T + 4,    // spacing V^(1/D) of the interbody contact (ClusterPassParams::contact)
+                         NF = T + 5;
     // output columns: the PairSlots<D> sums, then the heat sum (sum_j V_j lap_ij, as the scalar pass's kDT)
     static constexpr int kDT = PairSlots<D>::KC, KO = PairSlots<D>::KC + 1;
 };
@@ -294,6 +295,7 @@ template <int D> struct ClusterLayout {
             for (int k = 0; k < ClusterCols<D>::NF; ++k) col(k)[s] = 0.0;
             for (int d = 0; d < D; ++d) col(ClusterCols<D>::X + d)[s] = 1e9 * (1.0 + static_cast<double>(s - n));
             col(ClusterCols<D>::H)[s] = h; col(ClusterCols<D>::RHO)[s] = 1.0; col(ClusterCols<D>::BODY)[s] = -1.0;
+            col(ClusterCols<D>::SP)[s] = 1.0;
         }
     }
 };
@@ -305,6 +307,8 @@ struct ClusterPassParams {
     double L[3] = {0, 0, 0}, inv_L[3] = {0, 0, 0};         // their periods and inverses
     int n_art = 4;
     bool balsara = false;   // Pi_ij times (f_i + f_j)/2 from the BAL column (pair_terms::balsara_pi)
+    bool contact = false;   // MULTI rows: bodies meet by pair_terms::contact_coef (SP column), not the interface rule
+    double contact_kappa = 1.0;
 };
 
 #if SPH_HAVE_CLUSTER_PASS

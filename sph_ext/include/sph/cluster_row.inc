@@ -5,7 +5,8 @@
 // Row I of the cluster-pair list: every particle of cluster I against the clusters J of its row.
 // out: the thread's accumulators, ClusterCols<D>::KO columns of n4 in sorted order (added to).
 // MODE: kFused (all terms), kKin (continuity, velocity gradient, heat), kFrc (momentum, energy,
-// AV); ART: artificial stress on; MULTI: more than one body and no interbody coupling; HEAT: the
+// AV); ART: artificial stress on; MULTI: more than one body and no interbody coupling (then cp.contact
+// picks the contact or the interface rule); HEAT: the
 // Cleary-Monaghan conduction sum.
 template <int D, class K, int MODE, bool ART, bool MULTI, bool HEAT>
 __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>& cl, const ClusterPassParams& cp, std::size_t I,
@@ -33,6 +34,8 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
         const bool heat_i = HEAT && kis > 0.0, cp_i = HEAT && col(C::CPF)[si] > 0.0;
         const v4d ki = splat(kis), Ti = splat(HEAT ? col(C::T)[si] : 0.0), cpi = splat(cp_i ? 1.0 : 0.0);
         const v4d fbi = splat(FRC && cp.balsara ? col(C::BAL)[si] : 1.0);   // Balsara factor of i
+        const bool contact = MULTI && cp.contact;
+        const v4d spi = splat(contact ? col(C::SP)[si] : 0.0), Mi = rhoi * csi * csi;   // the contact's spacing, rho c^2
         v4d acc[D], L[D * D], de = zero, eav = zero, drho = zero, mumax = zero, dT = zero;
         for (int d = 0; d < D; ++d) acc[d] = zero;
         for (int k = 0; k < D * D; ++k) L[k] = zero;
@@ -66,9 +69,10 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
             const v4d Vj = keep(msk, load(col(C::VOL) + sj)), mj = keep(msk, load(col(C::MS) + sj));
             v4i same = msk | ~msk;   // all lanes
             if constexpr (MULTI) same = bi == load(col(C::BODY) + sj);
+            const v4i dk = contact ? same : (msk | ~msk);   // lanes with continuity and AV (contact: one body only)
             if constexpr (KIN) {
-                drho += Vj * vg;
-                store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vi * vg);
+                drho += keep(dk, Vj * vg);
+                store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + keep(dk, Vi * vg));
                 const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
                 for (int a = 0; a < D; ++a)
                     for (int b = 0; b < D; ++b) {
@@ -92,7 +96,7 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
             if constexpr (FRC) {
                 // Monaghan AV for approaching pairs (vx < 0)
                 v4d mu, Pi;
-                pair_terms::monaghan_av(msk & (vx < zero), vx, r2, hij, csi, load(col(C::CS) + sj), rhoi, load(col(C::RHO) + sj),
+                pair_terms::monaghan_av(msk & (vx < zero) & dk, vx, r2, hij, csi, load(col(C::CS) + sj), rhoi, load(col(C::RHO) + sj),
                                         cp.alpha, cp.beta, cp.eta2, mu, Pi);
                 mumax = vmax(mumax, -mu);
                 store(oc(S::kMU) + sj, vmax(load(oc(S::kMU) + sj), -mu));
@@ -103,14 +107,23 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
                 if constexpr (ART) fn = pair_terms::ipow_n(pair_terms::art_ratio<D>(wv, hij, cp.wdp1), cp.n_art);
                 pair_terms::stress_term<D, ART>(Ai, Aj, Ri, Rj, fn, T);
                 if constexpr (MULTI) {
-                    if (!all(same | ~msk)) {   // across a body interface: compression only
+                    if (contact) {   // two bodies touching: no stress term across
+                        for (int k = 0; k < D * D; ++k) T[k] = keep(same, T[k]);
+                    } else if (!all(same | ~msk)) {   // across a body interface: compression only
                         const v4d pp = -(ppi + load(col(C::PP) + sj));
                         for (int a = 0; a < D; ++a)
                             for (int b = 0; b < D; ++b) T[a * D + b] = keep(same, T[a * D + b]) + (a == b ? keep(~same, pp) : zero);
                     }
                 }
                 v4d F[D];
-                const v4d w = pair_terms::momentum_energy<D>(msk, T, g, vij, vg, Pi, F);
+                v4d w = pair_terms::momentum_energy<D>(msk, T, g, vij, vg, Pi, F);
+                if (contact && !all(same | ~msk)) {   // the contact of the lanes across (pair_terms::contact_coef)
+                    const v4d rhoj = load(col(C::RHO) + sj), csj = load(col(C::CS) + sj);
+                    const v4d c = pair_terms::contact_coef<D>(msk & ~same, vsqrt(r2), spi, load(col(C::SP) + sj), Mi,
+                                                              rhoj * csj * csj, mi, mj, cp.contact_kappa);
+                    for (int a = 0; a < D; ++a) F[a] += c * dx[a];
+                    w += c * vx;
+                }
                 for (int a = 0; a < D; ++a) {
                     acc[a] += F[a] * mj;
                     double* p = oc(S::kA + a) + sj;

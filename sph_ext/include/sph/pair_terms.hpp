@@ -13,6 +13,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include "kernels.hpp"
 
 namespace sph::pair_terms {
@@ -85,6 +86,26 @@ SPH_INLINE void stress_term(const R* Ai, const R* Aj, const R* Ri, const R* Rj, 
 }
 // Across a body interface only compression acts: T = -(P_i + P_j) I with this P of each particle.
 SPH_INLINE double interface_pressure(double p, double rho) { return std::max(p, 0.0) / (rho * rho); }
+
+// Contact between particles of different bodies (SolverParams::interbody_contact): a linear,
+// frictionless penalty acting only where the particles' surfaces overlap,
+//   F_i = k_ij (d_ij - r) x_ij / r  for r < d_ij,  d_ij = (s_i + s_j) / 2  (s = V^(1/D), the spacing),
+//   k_ij = kappa 2 M_i M_j / (M_i + M_j) d_ij^(D-2),  M = rho c^2:
+// the stiffness of the material between the two centres (two half spacings in series; per unit depth
+// in 2D), so that a lattice pressed onto another deforms across the interface as within a body.
+// Returns c with F_i = m_i m_j c x_ij, the form of the momentum terms (dv_i/dt += m_j c x_ij), and
+// its work on the pair v_ij . F_i / (m_i m_j) = c v_ij . x_ij goes to w of momentum_energy: the
+// contact's elastic energy is held in the internal energy of the pair, half each, and given back
+// on separation.  0 where m does not hold or the surfaces do not overlap.
+template <int D, class R, class Mk>
+SPH_INLINE R contact_coef(Mk m, R r, R si, R sj, R Mi, R Mj, R mi, R mj, double kappa) {
+    const R d = 0.5 * (si + sj);
+    R k = kappa * (2.0 * Mi * Mj / (Mi + Mj));
+    if constexpr (D == 1) k = k / d; else k = k * ipow<D - 2>(d);
+    const R c = k * (d - r) / (r * mi * mj);
+    if constexpr (std::is_same_v<R, double>) return (m && r < d) ? c : 0.0;
+    else return keep(m & (r < d), c);
+}
 
 // Momentum and energy of a pair from its stress term T and Pi_ij:
 //   F = T grad - Pi grad          (dv_i/dt += m_j F, dv_j/dt -= m_i F),

@@ -23,7 +23,14 @@
 // Pair loops: half Verlet list (each pair once, terms added to both particles with the symmetry
 // grad_j W_ji = -grad_i W_ij), per-thread accumulators summed after the pass (see pair_pass).
 // Pairs of different bodies: by default only compressive pressure and artificial viscosity act
-// between them (no tension or shear across a body interface); set interbody_coupling to glue them.
+// between them (no tension or shear across a body interface, but at the kernel's reach, so the
+// bodies meet across a gap of a fraction of h); set interbody_coupling to glue them, or
+// interbody_contact to replace the interface rule by a frictionless penalty contact that acts
+// only where the particles' surfaces overlap (pair_terms::contact_coef; no continuity, velocity
+// gradient or AV across: two bodies touching, not one continuum).
+//   contact        F_i = k_ij (d_ij - r) x_ij / r for r < d_ij, d_ij = (s_i + s_j)/2, s = V^(1/D),
+//                  k_ij = kappa 2 M_i M_j / (M_i + M_j) d_ij^(D-2), M = rho c^2;
+//                  its work goes into the internal energy of the pair, half each (energy conserved)
 #pragma once
 #include <algorithm>
 #include <array>
@@ -70,6 +77,8 @@ struct SolverParams {
     bool heat = false;              // heat conduction and heat sources
     bool adapt_h = false;           // h_i = const * (m_i / rho_i)^(1/D)
     bool interbody_coupling = false;
+    bool interbody_contact = false;  // bodies meet by pair_terms::contact_coef instead of the interface rule
+    double contact_stiffness = 1.0;  // kappa of that contact: its k_ij relative to the material's own (> 0)
     double cfl = 0.3, force_factor = 0.25, visc_factor = 0.125, heat_factor = 0.1;
     double dt_fixed = 0.0;          // > 0: fixed step, checked against the stable limit
     double dt_max = 1e300, dt_min = 0.0;
@@ -139,6 +148,10 @@ template <int D> class Solver {
     void initialize() {
         const std::size_t n = s.n;
         if (materials.empty()) throw std::invalid_argument("solver: add at least one material before initialize()");
+        if (params.interbody_contact && params.interbody_coupling)
+            throw std::invalid_argument("solver: interbody_contact and interbody_coupling exclude each other (touching or glued bodies: pick one)");
+        if (params.interbody_contact && !(params.contact_stiffness > 0.0 && std::isfinite(params.contact_stiffness)))
+            throw std::invalid_argument("solver: contact_stiffness must be finite and > 0, got " + std::to_string(params.contact_stiffness));
         nbody_ = 1;
         for (std::size_t i = 0; i < n; ++i) {
             if (s.mat[i] < 0 || s.mat[i] >= static_cast<int>(materials.size()))
@@ -621,6 +634,7 @@ template <int D> class Solver {
         const auto& P = params;
         const double sup2 = K::support * K::support;
         const bool per = cl_.any_periodic(), mech = P.mechanics, coupled = P.interbody_coupling;
+        const bool contact = P.interbody_contact && !coupled;   // pairs of different bodies meet by contact_coef
         const bool xsph = P.xsph_eps > 0.0, kc = P.kernel_correction, heat = P.heat;
         const double* X = s.x.data(); const double* Vv = s.v.data(); const double* H = s.h.data();
         const double* VOL = vol_.data(); const double* MS = s.mass.data(); const double* RHO = s.rho.data();
@@ -647,6 +661,7 @@ template <int D> class Solver {
                 const V xi = V::load(X + i * D), vi = V::load(Vv + i * D);
                 const double hi = H[i], voli = VOL[i], mi = MS[i], rhoi = RHO[i], csi = CS[i];
                 const std::int32_t bi = BODY[i];
+                const double spi = contact ? std::pow(voli, 1.0 / D) : 0.0, Mi = rhoi * csi * csi;
                 M Ai, Ri;
                 if constexpr (FRC) { Ai = M::load(AO + i * D * D); if (fc.art) Ri = M::load(RR + i * D * D); }
                 const Material& mti = materials[s.mat[i]];
@@ -692,12 +707,13 @@ template <int D> class Solver {
                     const V vij = vi - V::load(Vv + j * D);
                     const double vg = dot(vij, g);
                     const bool same = coupled || bi == BODY[j];
+                    const bool across = contact && !same;   // two bodies touching: contact_coef only
                     double* Cj = C + j * KC;
                     if constexpr (KIN) {
                         double* Xj = XB ? XB + j * KX : nullptr;
                         if (mech) {
                             const double Vj = VOL[j];
-                            drho += Vj * vg; Cj[kDRHO] += voli * vg;
+                            if (!across) { drho += Vj * vg; Cj[kDRHO] += voli * vg; }
                             if (same) {
                                 const M o = outer(vij, g);
                                 L -= o * Vj;
@@ -729,7 +745,7 @@ template <int D> class Solver {
                         // Monaghan AV for approaching pairs (vx < 0), evaluated without a branch
                         const double vx = dot(vij, dx);
                         double mu, Pi;
-                        pair_terms::monaghan_av(vx < 0.0, vx, r2, hij, csi, CS[j], rhoi, RHO[j], P.av_alpha, P.av_beta,
+                        pair_terms::monaghan_av(vx < 0.0 && !across, vx, r2, hij, csi, CS[j], rhoi, RHO[j], P.av_alpha, P.av_beta,
                                                 P.av_eta2, mu, Pi);
                         mumax = std::max(mumax, -mu);
                         Cj[kMU] = std::max(Cj[kMU], -mu);
@@ -745,13 +761,19 @@ template <int D> class Solver {
                             } else {
                                 pair_terms::stress_term<D, false, double>(&Ai.c[0][0], &Aj.c[0][0], nullptr, nullptr, 0.0, &T.c[0][0]);
                             }
-                        } else {  // across a body interface: compression only
+                        } else if (!across) {  // across a body interface: compression only
                             const double pp = pair_terms::interface_pressure(s.p[i], rhoi) + pair_terms::interface_pressure(s.p[j], RHO[j]);
                             for (int d = 0; d < D; ++d) T(d, d) = -pp;
                         }
                         V F;
-                        const double w = pair_terms::momentum_energy<D>(true, &T.c[0][0], g.c, vij.c, vg, Pi, F.c);
+                        double w = pair_terms::momentum_energy<D>(true, &T.c[0][0], g.c, vij.c, vg, Pi, F.c);
                         const double mj = MS[j];
+                        if (across) {
+                            const double c = pair_terms::contact_coef<D>(true, std::sqrt(r2), spi, std::pow(VOL[j], 1.0 / D), Mi,
+                                                                         RHO[j] * CS[j] * CS[j], mi, mj, P.contact_stiffness);
+                            F += dx * c;
+                            w += c * vx;
+                        }
                         acc += F * mj;
                         for (int d = 0; d < D; ++d) Cj[kA + d] -= F[d] * mi;
                         de -= 0.5 * mj * w; Cj[kDE] -= 0.5 * mi * w;
@@ -792,6 +814,7 @@ template <int D> class Solver {
         const std::size_t n4 = cl.n4;
         const bool art = fc.art && mode != kKin, frc = mode != kKin;
         const bool bal = frc && !bal_.empty();   // Balsara factors (finish_kinematics of the kKin pass)
+        const bool contact = P.interbody_contact && !P.interbody_coupling && nbody_ > 1;
         #pragma omp parallel for schedule(static) if (n > kParallelMin)
         for (long long ss = 0; ss < static_cast<long long>(n); ++ss) {
             const std::size_t sl = static_cast<std::size_t>(ss), i = static_cast<std::size_t>(cl.perm[sl]);
@@ -800,6 +823,7 @@ template <int D> class Solver {
                 cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
                 cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
                 cl.col(C::PP)[sl] = pair_terms::interface_pressure(s.p[i], s.rho[i]);
+                if (contact) cl.col(C::SP)[sl] = std::pow(vol_[i], 1.0 / D);
                 if (heat) {
                     const auto& th = materials[s.mat[i]].thermal;
                     cl.col(C::T)[sl] = s.T[i]; cl.col(C::KT)[sl] = th.k; cl.col(C::CPF)[sl] = th.cp > 0.0 ? 1.0 : 0.0;
@@ -817,6 +841,7 @@ template <int D> class Solver {
         ClusterPassParams cp;
         cp.sup2 = K::support * K::support; cp.alpha = P.av_alpha; cp.beta = P.av_beta; cp.eta2 = P.av_eta2;
         cp.heat_eta2 = P.heat_eta2; cp.wdp1 = fc.wdp1; cp.n_art = fc.n_art; cp.balsara = bal;
+        cp.contact = contact; cp.contact_kappa = P.contact_stiffness;
         for (int d = 0; d < D; ++d)
             if (P.periodic[d]) {
                 cp.any_per = cp.per[d] = true;
