@@ -149,12 +149,63 @@ interface, at the kernel's reach: at 200 m/s the peak surface depression less th
 penetration (a gap across the interface) is 1.40 / 0.53 / 0.20 / 0.05 µm (0.28 / 0.21 / 0.16 / 0.08
 dx), and the depression grows as it closes.  An error of this kind weighs less against the 12-14 µm
 craters of the fast impacts than against the 2-8 µm ones of the slow ones, likely why only the
-former converge (not shown).  A contact that acts at the particles' surfaces (a dx-scaled contact
-distance, or the crater measured from the sphere's lowest point) is the next thing to try.  The
-production therefore stays without the crack band and without the switch; neither set meets the 5 %
-goal at 100 and 200 m/s.
+former converge (not shown).  The production therefore stays without the crack band and without
+the switch; neither set meets the 5 % goal at 100 and 200 m/s.
 
-The next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
+A contact at the particles' surfaces was tried next (``scene.interbody = "contact"``, 2026-12-25, the
+same machine, 2 workers of 1 thread: a frictionless penalty where the particles' surfaces overlap,
+with the materials' own stiffness, no continuity or viscosity across; ``sph_ext/README.md``).  It
+does what it is for, and it is not the cause.  With the elastic coating (9 runs, 9 min 04 s), at
+200 m/s and dx 5 / 2.5 / 1.25 / 0.625 µm: the contact time is 33.0 / 33.0 / 33.0 ns (the pressure
+rule: 57.2 / 46.9 / 40.4 / 38.0 ns), the peak surface depression 1.18 / 1.25 / 1.32 µm (0.52 / 0.92
+/ 1.12 / 1.25 µm), the gap gone (depression less penetration -0.03 to -0.08 dx); at 100 m/s 0.59 /
+0.62 / 0.64 / 0.68 µm (0.17 / 0.36 / 0.52 / 0.61 µm), contact time 33.2 / 33.2 / 32.8 / 34.5 ns.
+So the coarse resolutions come much closer to the finest, but the depression still does not
+converge in order (its increments 0.07 / 0.07 / 0.06 µm hardly shrink).  At 200 m/s and 0.625 µm
+the pair penalty fails: the sphere's square lattice stands on the coating's site on site, a
+frictionless stack that SPH (no stiffness against particle-scale lateral modes) lets slip, and a
+sphere particle is driven 0.72 dx into the coating and left there for 30 ns after the rebound
+starts (rebound 0.49 of the impact speed, 0.74 at 1.25 µm).  The 3D Hertz check (20 m/s, dx 5 µm,
+a Hertz contact radius of 3.9 µm, under one dx) is worse with it: contact time 37.9 ns against
+Hertz's 75.9 (the pressure rule: 82.0), the contact resting on one particle pair.  With JH-2
+(Balsara + crack band, 8 runs, 11 min 28 s) the crater depth is 3.27 / 2.54 / 1.87 / 1.50 µm at
+100 m/s and 7.39 / 8.25 / 6.44 / 7.77 µm at 200 m/s: the same non-convergence as with the
+pressure rule (2.42 / 2.59 / 2.19 / 1.93 and 7.66 / 7.95 / 7.15 / 7.59).  The contact is therefore
+not what keeps the slow impacts from converging; it stays an option, not the production.
+
+What the perfect lattice hides (``make ch3-convergence-ensemble``: the crackband set's 100 and 200
+m/s, every point run on 4 lattices jittered by a uniform ±0.01 dx, seeds 1-4, the grid convergence
+taken on the means; 2026-12-25, the same machine, 34 runs in 41 min 27 s on 2 workers of 1 thread,
+the dx 0.625 µm runs 528-566 s).  A displacement of the sites by a hundredth of dx moves the
+crater by several standard deviations of the ensemble: at 200 m/s and dx 1.25 µm the perfect
+lattice gives 7.15 µm and the four jittered ones 7.95 ± 0.10 (mean ± sd), at 2.5 µm 7.95 against
+7.75 ± 0.10.  The perfect lattice is a special case (its symmetry fixes where the damage runs),
+not a sample, so single perfect-lattice runs are no basis for a convergence order.  Means (mean ±
+sd of 4) at dx 5 / 2.5 / 1.25 / 0.625 µm, with each refinement's change over its combined
+standard error (z):
+
+=====================  =========================================================  ==================
+quantity               mean ± sd                                                  z of each halving
+=====================  =========================================================  ==================
+depth, 100 m/s (µm)    2.45 ± 0.11 / 2.55 ± 0.12 / 2.29 ± 0.04 / 1.77 ± 0.08        +1.2 / -4.1 / -11.6
+depth, 200 m/s (µm)    7.53 ± 0.38 / 7.75 ± 0.10 / 7.95 ± 0.10 / 8.40 ± 0.67        +1.1 / +2.8 / +1.3
+area, 200 m/s (µm²)    102.2 ± 5.8 / 120.3 ± 2.2 / 108.6 ± 2.5 / 107.0 ± 7.2        +5.8 / -7.0 / -0.4
+=====================  =========================================================  ==================
+
+At 200 m/s the perfect lattice's oscillation (7.95 / 7.15 / 7.59) is gone: the means rise
+monotonically, by 0.22 / 0.20 / 0.45 µm, the last change within 1.3 standard errors; the scatter
+at the finest dx is 8 % of the mean (fracture there is the most sensitive), so a GCI below 5 % needs
+more members at 0.625 µm (about 16 for an SE of 2 %), not a finer dx; the crater area converges on
+the means (p = 2.9, Richardson 106.8 µm², GCI 0.27 %).  At 100 m/s the fall is resolved (z = -4
+and -12) and accelerates: no order.  There the damaged share of the layer nearly halves with each
+halving of dx (0.26 / 0.19 / 0.11 / 0.06, ensemble means), and the crater follows: the crack band
+keeps the fracture energy per crack area, but the slow impact's damage is a distributed
+comminuted zone under the contact, not a crack, and scaling its fracture strain by dx shrinks that
+zone with the particles.  The next step for the slow impacts is a damage regularised over a
+physical length (a nonlocal strain or damage average over a fixed radius) instead of the crack
+band; the ensembles stay the way to measure it.
+
+Before the ensembles: the next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
 within minutes); no dx within the budget meets the goal, and the depth-against-V_z fit is not
 redone on extrapolated values because the depths have none (the page says so).
