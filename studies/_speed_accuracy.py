@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
-import numpy as np
+from tbc_analysis.post.stats import mean_sd
 
 Quantity = Callable[[dict], float]
 
@@ -207,10 +207,9 @@ def ensemble_means(runs: Sequence, dx_key: str = "dx_m") -> list[EnsembleMean]:
             vals = [o.metrics.get(k) for o in g]
             if any(not isinstance(v, (int, float)) or isinstance(v, bool) for v in vals):
                 continue
-            a = np.asarray(vals, float)
-            m[k] = float(a.mean())
-            sd = float(a.std(ddof=1)) if len(a) > 1 else 0.0
-            m[f"{k}_sd"], m[f"{k}_se"] = sd, sd / math.sqrt(len(a))
+            mean, sd, n = mean_sd(vals, drop_nonfinite=False)
+            m[k] = mean
+            m[f"{k}_sd"], m[f"{k}_se"] = sd, sd / math.sqrt(n)
         m["ensemble_n"] = len(g)
         base = g[0].spec.name.rsplit("-s", 1)[0]
         out.append(EnsembleMean(_EnsembleSpec(f"{base} (mean of {len(g)})", g[0].spec.config), m, tuple(g)))
