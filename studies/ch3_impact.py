@@ -214,6 +214,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -266,6 +267,12 @@ class ImpactStudyConfig(Config):
                                                            "(normal incidence at boundary_check_speed_m_per_s; "
                                                            "empty: no check)", gt=0.0)
     boundary_check_speed_m_per_s: float = param(200.0, unit="m/s", doc="speed of the boundary check", gt=0.0)
+
+
+# finished runs kept whole in the repository (config, meta, metrics; tbcrun.runs.RunArchive), restored
+# when their folders are missing: the seeded resolution runs of make ch3-convergence-ensemble (32 runs,
+# 41 min on 2 workers), whose report reads only their metrics
+RUN_ARCHIVE = Path(__file__).with_name("archive") / "ch3-runs.json"
 
 
 def _vel(speed, angle_deg):
@@ -707,4 +714,5 @@ STUDY = Study(
            "ref3d_width_m": 120e-6, "ref3d_depth_m": 45e-6, "ref3d_dx_m": 7.5e-6,
            "hertz_dx_m": 7.5e-6, "boundary_check_layers_m": (100e-6,), "av_check_alphas": ()},
     description=__doc__,
+    archive=RUN_ARCHIVE,
 )
