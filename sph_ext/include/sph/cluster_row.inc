@@ -69,10 +69,13 @@ __attribute__((target(SPH_ROW_TARGET))) void SPH_ROW_NAME(const ClusterLayout<D>
             const v4d Vj = keep(msk, load(col(C::VOL) + sj)), mj = keep(msk, load(col(C::MS) + sj));
             v4i same = msk | ~msk;   // all lanes
             if constexpr (MULTI) same = bi == load(col(C::BODY) + sj);
-            const v4i dk = contact ? same : (msk | ~msk);   // lanes with continuity and AV (contact: one body only)
+            // lanes with continuity and AV (contact: one body only); the volumes are masked, not the
+            // products, so that the sums keep their fused multiply-adds (the bits of the interface rule)
+            const v4i dk = contact ? same : (msk | ~msk);
             if constexpr (KIN) {
-                drho += keep(dk, Vj * vg);
-                store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + keep(dk, Vi * vg));
+                const v4d Vjd = contact ? keep(same, Vj) : Vj, Vid = contact ? keep(same, Vi) : Vi;
+                drho += Vjd * vg;
+                store(oc(S::kDRHO) + sj, load(oc(S::kDRHO) + sj) + Vid * vg);
                 const v4d Vjs = keep(same, Vj), Vis = keep(same, Vi);
                 for (int a = 0; a < D; ++a)
                     for (int b = 0; b < D; ++b) {
