@@ -198,12 +198,18 @@ at the finest dx is 8 % of the mean (fracture there is the most sensitive), so a
 more members at 0.625 µm (about 16 for an SE of 2 %), not a finer dx; the crater area converges on
 the means (p = 2.9, Richardson 106.8 µm², GCI 0.27 %).  At 100 m/s the fall is resolved (z = -4
 and -12) and accelerates: no order.  There the damaged share of the layer nearly halves with each
-halving of dx (0.26 / 0.19 / 0.11 / 0.06, ensemble means), and the crater follows: the crack band
-keeps the fracture energy per crack area, but the slow impact's damage is a distributed
-comminuted zone under the contact, not a crack, and scaling its fracture strain by dx shrinks that
-zone with the particles.  The next step for the slow impacts is a damage regularised over a
-physical length (a nonlocal strain or damage average over a fixed radius) instead of the crack
-band; the ensembles stay the way to measure it.
+halving of dx (0.26 / 0.19 / 0.11 / 0.06, ensemble means), and the crater follows.  The crack band
+is not what shrinks it: the same ensembles without it (Balsara's switch only, 100 m/s, 16 runs in
+24 min 46 s on 2 workers, report ``reports/ch3-ensemble-balsara/``, not a make target) give
+2.59 ± 0.13 / 2.55 ± 0.12 / 2.45 ± 0.09 / 2.08 ± 0.18 µm (z = -0.4 / -1.3 / -3.7) with the damaged
+share 0.27 / 0.19 / 0.11 / 0.08: a slower fall, resolved only at the finest halving (-15 %), and
+the same shrinking damage.  The slow impact's damage is a distributed zone under the contact that
+SPH's JH-2 localises into bands a particle or two wide, with or without the crack band, so its
+volume falls with dx.  The next step for the slow impacts is a damage regularised over a physical
+length (a nonlocal strain or damage average over a fixed radius); the ensembles stay the way to
+measure it.  (These ensembles and the contact runs were computed by c27fcc7, whose two-body rows
+summed the continuity without fused multiply-adds; the code since gives the bits of af897f5 again,
+a round-off difference that moves each member within the ensemble's scatter.)
 
 Before the ensembles: the next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
