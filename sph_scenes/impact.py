@@ -246,8 +246,7 @@ def surface_z(cfg: ImpactConfig, xb: np.ndarray | None = None) -> float:
     """The original surface [m]: the top particle row's centre + dx/2, that of the lattice sites
     (a jittered lattice keeps its nominal surface)."""
     if cfg.lattice_jitter > 0:
-        xb = None
-        cfg = replace(cfg, lattice_jitter=0.0)
+        return surface_z(replace(cfg, lattice_jitter=0.0))
     xb = block_lattice(cfg) if xb is None else xb
     return float(xb[:, -1].max()) + 0.5 * cfg.dx_m
 

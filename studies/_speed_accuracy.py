@@ -201,9 +201,8 @@ def ensemble_means(runs: Sequence, dx_key: str = "dx_m") -> list[EnsembleMean]:
     out = []
     for dx in sorted(groups, reverse=True):
         g = groups[dx]
-        keys = [k for k, v in g[0].metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)]
         m = {}
-        for k in keys:
+        for k in g[0].metrics:
             vals = [o.metrics.get(k) for o in g]
             if any(not isinstance(v, (int, float)) or isinstance(v, bool) for v in vals):
                 continue

@@ -613,7 +613,8 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
                   "below takes the means. A perturbation this small changes nothing physical; what it changes is "
                   "what the perfect lattice's symmetry sets. The table of the means gives each refinement's change "
                   "over its combined standard error (|z| < 2: a change the ensemble does not resolve).")
-        ensemble = ensemble_table(page, series, CONVERGENCE_QUANTITIES[:3] + CONVERGENCE_QUANTITIES[4:5],
+        keys = ("crater_depth_m", "crater_depth_smoothed_m", "crater_area_m2", fixed_depth_key(FIXED_DEPTHS_M[0]))
+        ensemble = ensemble_table(page, series, [q for q in CONVERGENCE_QUANTITIES if q.key in keys],
                                   "Ensemble means per dx (mean ± sd, runs)", "ensemble.csv")
     convergence_table(page, recs, "Grid convergence per V_z (values in the quantity's unit)", "grid_convergence.csv")
     convergence_chart(page, recs, "speed_accuracy",

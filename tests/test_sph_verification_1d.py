@@ -303,3 +303,15 @@ def test_surface_contact_rejects_bad_options():
                       ({"interbody_contact": True, "contact_stiffness": 0.0}, "contact_stiffness")):
         with pytest.raises(ValueError, match=msg):
             _two_bars(nx=8, **opts)
+
+
+def test_surface_contact_stiffness_shortens_the_cfl_step():
+    """contact_stiffness kappa > 1 raises the penalty's frequency by sqrt(kappa): the CFL step
+    takes it as the rigid bodies' penalty does (sound speed times sqrt(kappa)); kappa = 1 keeps it."""
+    dts = {}
+    for kappa in (1.0, 4.0):
+        r = _two_bars(nx=20, interbody_contact=True, contact_stiffness=kappa)
+        dts[kappa] = r["dt"]
+    ref = _two_bars(nx=20)["dt"]
+    assert dts[1.0] == pytest.approx(ref, rel=0.02)
+    assert dts[4.0] == pytest.approx(0.5 * dts[1.0], rel=0.02)

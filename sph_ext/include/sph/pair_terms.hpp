@@ -97,6 +97,8 @@ SPH_INLINE double interface_pressure(double p, double rho) { return std::max(p, 
 // its work on the pair v_ij . F_i / (m_i m_j) = c v_ij . x_ij goes to w of momentum_energy: the
 // contact's elastic energy is held in the internal energy of the pair, half each, and given back
 // on separation.  0 where m does not hold or the surfaces do not overlap.
+// The spacing s = V^(1/D) of a particle of volume V, the contact's size (both passes take it from here).
+template <int D> SPH_INLINE double contact_spacing(double vol) { return std::pow(vol, 1.0 / D); }
 template <int D, class R, class Mk>
 SPH_INLINE R contact_coef(Mk m, R r, R si, R sj, R Mi, R Mj, R mi, R mj, double kappa) {
     const R d = 0.5 * (si + sj);

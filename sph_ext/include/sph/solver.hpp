@@ -126,6 +126,8 @@ template <int D> class Solver {
     int add_material(const Material& m) { materials.push_back(m); return static_cast<int>(materials.size()) - 1; }
     int add_rigid_body(const RigidBody<D>& b) { rigid.push_back(b); return static_cast<int>(rigid.size()) - 1; }
     int nbody() const { return nbody_; }
+    // Pairs of different bodies meet by pair_terms::contact_coef (initialize() refuses it beside interbody_coupling).
+    bool contact_on() const { return params.interbody_contact && nbody_ > 1; }
 
     // Bytes held by the particle state, the work arrays and the neighbour list.
     std::size_t memory_bytes() const {
@@ -197,8 +199,9 @@ template <int D> class Solver {
         const std::size_t n = s.n;
         double best[6] = {1e300, 1e300, 1e300, 1e300, 1e300, 1e300};
         const auto& P = params;
-        double kappa = 1.0;
+        double kappa = 1.0;   // the stiffest penalty relative to the material's own: its frequency scales the CFL speed
         for (const auto& b : rigid) kappa = std::max(kappa, b.stiffness);
+        if (contact_on()) kappa = std::max(kappa, P.contact_stiffness);
         const double ck = 1.0 / std::sqrt(kappa);
         #pragma omp parallel if (s.n > kParallelMin)
         {
@@ -211,7 +214,7 @@ template <int D> class Solver {
                 for (int d = 0; d < D; ++d) { vmag += s.v[i * D + d] * s.v[i * D + d]; amag += a_[i * D + d] * a_[i * D + d]; }
                 vmag = std::sqrt(vmag); amag = std::sqrt(amag);   // |v|, not sqrt(|v|)
                 if (P.mechanics) {
-                    const double csig = s.cs[i] * (rigid.empty() ? 1.0 : 1.0 / ck);
+                    const double csig = s.cs[i] * (1.0 / ck);
                     loc[0] = std::min(loc[0], P.cfl * h / (csig + vmag + 0.6 * P.av_beta * muv_[i] + 1e-300));
                     if (amag > 0) loc[1] = std::min(loc[1], P.force_factor * std::sqrt(h / amag));
                     if (mt.strength.kind == StrengthKind::Newtonian && mt.strength.mu > 0)
@@ -634,7 +637,7 @@ template <int D> class Solver {
         const auto& P = params;
         const double sup2 = K::support * K::support;
         const bool per = cl_.any_periodic(), mech = P.mechanics, coupled = P.interbody_coupling;
-        const bool contact = P.interbody_contact && !coupled;   // pairs of different bodies meet by contact_coef
+        const bool contact = contact_on();   // pairs of different bodies meet by contact_coef
         const bool xsph = P.xsph_eps > 0.0, kc = P.kernel_correction, heat = P.heat;
         const double* X = s.x.data(); const double* Vv = s.v.data(); const double* H = s.h.data();
         const double* VOL = vol_.data(); const double* MS = s.mass.data(); const double* RHO = s.rho.data();
@@ -661,7 +664,7 @@ template <int D> class Solver {
                 const V xi = V::load(X + i * D), vi = V::load(Vv + i * D);
                 const double hi = H[i], voli = VOL[i], mi = MS[i], rhoi = RHO[i], csi = CS[i];
                 const std::int32_t bi = BODY[i];
-                const double spi = contact ? std::pow(voli, 1.0 / D) : 0.0, Mi = rhoi * csi * csi;
+                const double spi = contact ? pair_terms::contact_spacing<D>(voli) : 0.0, Mi = rhoi * csi * csi;
                 M Ai, Ri;
                 if constexpr (FRC) { Ai = M::load(AO + i * D * D); if (fc.art) Ri = M::load(RR + i * D * D); }
                 const Material& mti = materials[s.mat[i]];
@@ -769,7 +772,7 @@ template <int D> class Solver {
                         double w = pair_terms::momentum_energy<D>(true, &T.c[0][0], g.c, vij.c, vg, Pi, F.c);
                         const double mj = MS[j];
                         if (across) {
-                            const double c = pair_terms::contact_coef<D>(true, std::sqrt(r2), spi, std::pow(VOL[j], 1.0 / D), Mi,
+                            const double c = pair_terms::contact_coef<D>(true, std::sqrt(r2), spi, pair_terms::contact_spacing<D>(VOL[j]), Mi,
                                                                          RHO[j] * CS[j] * CS[j], mi, mj, P.contact_stiffness);
                             F += dx * c;
                             w += c * vx;
@@ -814,7 +817,7 @@ template <int D> class Solver {
         const std::size_t n4 = cl.n4;
         const bool art = fc.art && mode != kKin, frc = mode != kKin;
         const bool bal = frc && !bal_.empty();   // Balsara factors (finish_kinematics of the kKin pass)
-        const bool contact = P.interbody_contact && !P.interbody_coupling && nbody_ > 1;
+        const bool contact = contact_on();
         #pragma omp parallel for schedule(static) if (n > kParallelMin)
         for (long long ss = 0; ss < static_cast<long long>(n); ++ss) {
             const std::size_t sl = static_cast<std::size_t>(ss), i = static_cast<std::size_t>(cl.perm[sl]);
@@ -823,7 +826,7 @@ template <int D> class Solver {
                 cl.col(C::H)[sl] = s.h[i]; cl.col(C::VOL)[sl] = vol_[i]; cl.col(C::MS)[sl] = s.mass[i];
                 cl.col(C::RHO)[sl] = s.rho[i]; cl.col(C::CS)[sl] = s.cs[i]; cl.col(C::BODY)[sl] = s.body[i];
                 cl.col(C::PP)[sl] = pair_terms::interface_pressure(s.p[i], s.rho[i]);
-                if (contact) cl.col(C::SP)[sl] = std::pow(vol_[i], 1.0 / D);
+                if (contact) cl.col(C::SP)[sl] = pair_terms::contact_spacing<D>(vol_[i]);
                 if (heat) {
                     const auto& th = materials[s.mat[i]].thermal;
                     cl.col(C::T)[sl] = s.T[i]; cl.col(C::KT)[sl] = th.k; cl.col(C::CPF)[sl] = th.cp > 0.0 ? 1.0 : 0.0;
