@@ -92,12 +92,21 @@ def j2(G: float, Y0: float, H: float = 0.0) -> _core.StrengthParams:
 
 
 def jh2(G: float, A: float, B: float, C: float, M: float, N: float, HEL: float, P_HEL: float, T: float,
-        D1: float, D2: float, eps0: float = 1.0, SFMAX: float = 1e300, EFMIN: float = JH2_EFMIN) -> _core.StrengthParams:
-    """Johnson-Holmquist 2 (1994); strengths normalised by sigma_HEL = 1.5 (HEL - P_HEL)."""
+        D1: float, D2: float, eps0: float = 1.0, SFMAX: float = 1e300, EFMIN: float = JH2_EFMIN,
+        damage_radius: float = 0.0) -> _core.StrengthParams:
+    """Johnson-Holmquist 2 (1994); strengths normalised by sigma_HEL = 1.5 (HEL - P_HEL).
+
+    ``damage_radius`` [m] > 0 makes the damage nonlocal: each particle's damage increment is the
+    average of the local increments (d eps_p / eps_f) within that radius, weighted by
+    (1 - r^2/R^2)^2 V (sph/nonlocal.hpp), so that the damage zone's width is a material length
+    and not the particle spacing; 0 is the local JH-2 law."""
+    if not (damage_radius >= 0.0 and math.isfinite(damage_radius)):
+        raise ValueError(f"jh2: damage_radius = {damage_radius!r} m must be finite and >= 0 (0: local damage)")
     q = _core.StrengthParams()
     q.kind = _core.StrengthKind.jh2
     q.G, q.A, q.B, q.C, q.M, q.N = G, A, B, C, M, N
     q.HEL, q.P_HEL, q.T, q.D1, q.D2, q.eps0, q.SFMAX, q.EFMIN = HEL, P_HEL, T, D1, D2, eps0, SFMAX, EFMIN
+    q.damage_radius = damage_radius
     return q
 
 
@@ -133,11 +142,13 @@ def crack_band_scale(dx_m: float, reference_dx_m: float) -> float:
     return reference_dx_m / dx_m
 
 
-def alumina(strength: str = "elastic", fracture_strain_scale: float = 1.0) -> _core.Material:
+def alumina(strength: str = "elastic", fracture_strain_scale: float = 1.0,
+            damage_radius_m: float = 0.0) -> _core.Material:
     """SPEC §4 alumina: Mie-Grueneisen EOS, G 108 GPa; strength 'elastic' or 'jh2'.
 
     ``fracture_strain_scale`` multiplies the JH-2 fracture strain (D1 and its floor EFMIN), see
-    :func:`crack_band_scale`; 1 is the SPEC set."""
+    :func:`crack_band_scale`; 1 is the SPEC set.  ``damage_radius_m`` > 0: nonlocal JH-2 damage
+    over that radius (:func:`jh2`)."""
     if not (fracture_strain_scale > 0.0 and math.isfinite(fracture_strain_scale)):
         raise ValueError(f"alumina: fracture_strain_scale = {fracture_strain_scale!r} must be finite and positive")
     G = 108e9
@@ -145,7 +156,7 @@ def alumina(strength: str = "elastic", fracture_strain_scale: float = 1.0) -> _c
         s = elastic(G)
     else:
         q = dict(JH2_SPEC, D1=JH2_SPEC["D1"] * fracture_strain_scale)
-        s = jh2(G, **q, EFMIN=JH2_EFMIN * fracture_strain_scale)
+        s = jh2(G, **q, EFMIN=JH2_EFMIN * fracture_strain_scale, damage_radius=damage_radius_m)
     return material(mie_gruneisen_eos(**ALUMINA_MG), s)
 
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
-from tbcrun import Config, param
+from tbcrun import Config, ConfigError, param
 from tbcrun.config import replace
 
 RHO_ALUMINA = 3420.0
@@ -91,6 +91,17 @@ class ImpactConfig(Config):
                                      record_default=False)
     absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
                                       record_default=False)
+    damage_radius_m: float = param(0.0, unit="m", doc="nonlocal JH-2 damage of the top layer: each particle's "
+                                   "damage increment averaged over this radius (a material length; issue #24; "
+                                   "sph/nonlocal.hpp); 0: the local law. Excludes the crack band "
+                                   "(damage_reference_dx_m), the other regularisation", ge=0.0, record_default=False)
+
+    def validate(self) -> None:
+        super().validate()
+        if self.damage_radius_m > 0 and self.damage_reference_dx_m > 0:
+            raise ConfigError(f"ImpactConfig: damage_radius_m = {self.damage_radius_m} and damage_reference_dx_m = "
+                              f"{self.damage_reference_dx_m}: pick one regularisation of the JH-2 damage (the nonlocal "
+                              "radius or the crack band), not both")
 
 
 def sphere_mass(cfg: ImpactConfig) -> float:
@@ -111,7 +122,8 @@ def build(cfg: ImpactConfig):
                         interbody_contact=cfg.interbody == "contact")
     scale = M.crack_band_scale(dx, cfg.damage_reference_dx_m) if cfg.damage_reference_dx_m > 0 else 1.0
     top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic",
-                                     fracture_strain_scale=scale))
+                                     fracture_strain_scale=scale,
+                                     damage_radius_m=cfg.damage_radius_m if cfg.coating_strength == "jh2" else 0.0))
     sup_mat = M.alumina("elastic")
     sup = sim.add_material(sup_mat)
     ball = sim.add_material(M.alumina("elastic"))

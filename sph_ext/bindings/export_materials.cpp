@@ -59,6 +59,7 @@ void export_materials(py::module_& m) {
         .def_readwrite("T", &StrengthParams::T).def_readwrite("D1", &StrengthParams::D1).def_readwrite("D2", &StrengthParams::D2)
         .def_readwrite("eps0", &StrengthParams::eps0).def_readwrite("SFMAX", &StrengthParams::SFMAX)
         .def_readwrite("EFMIN", &StrengthParams::EFMIN)
+        .def_readwrite("damage_radius", &StrengthParams::damage_radius)
         .def_property_readonly("sigma_hel", &StrengthParams::sigma_hel);
     py::class_<ThermalParams>(m, "ThermalParams")
         .def(py::init<>())

@@ -51,6 +51,7 @@
 #include "linalg.hpp"
 #include "material.hpp"
 #include "neighbors.hpp"
+#include "nonlocal.hpp"
 #include "pair_terms.hpp"
 #include "state.hpp"
 
@@ -137,7 +138,7 @@ template <int D> class Solver {
         add(s.eps_p); add(s.damage); add(s.damp); add(s.T); add(s.mat); add(s.body); add(s.fixed); add(s.T_fixed);
         add(a_); add(drho_); add(de_); add(dS_); add(dT_); add(xsph_); add(R_); add(Aover_); add(muv_); add(eav_); add(hfac_);
         add(vh_); add(rhoh_); add(eh_); add(Sh_); add(Th_); add(off_); add(nbr_); add(pw_); add(pdw_); add(bufc_); add(bufx_);
-        add(xref_); add(href_); add(vol_); add(bal_);
+        add(xref_); add(href_); add(vol_); add(bal_); add(drive_); add(vol_nl_);
         add(cbuf_); add(cluster_.f); add(cluster_.perm); add(cluster_.slot); add(cluster_.coff); add(cluster_.cj);
         return b;
     }
@@ -180,6 +181,19 @@ template <int D> class Solver {
         muv_.assign(n, 0.0); eav_.assign(n, 0.0);
         hfac_.resize(n);
         for (std::size_t i = 0; i < n; ++i) hfac_[i] = s.h[i] / std::pow(s.mass[i] / s.rho[i], 1.0 / D);
+        nonlocal_ = false;
+        for (const Material& mt : materials) {
+            const double R = mt.strength.damage_radius;
+            if (R == 0.0) continue;
+            if (!(R > 0.0 && std::isfinite(R)) || mt.strength.kind != StrengthKind::JH2)
+                throw std::invalid_argument("solver: damage_radius = " + std::to_string(R) + " m: a nonlocal damage needs a "
+                                            "finite radius > 0 on a JH-2 material (0: local damage)");
+            for (int d = 0; d < D; ++d)
+                if (params.periodic[d])
+                    throw std::invalid_argument("solver: a nonlocal damage (damage_radius > 0) is not implemented with periodic axes");
+            nonlocal_ = true;
+        }
+        drive_.assign(nonlocal_ ? n : 0, 0.0); vol_nl_.assign(nonlocal_ ? n : 0, 0.0);
         acc_.assign(nbody_, BodyEnergy{});
         force_rebuild_ = true;
         pw_new_.assign(nbody_ * kPW, 0.0);
@@ -985,10 +999,13 @@ template <int D> class Solver {
                 const double rate = equivalent_strain_rate(M::load(&s.eps_dot[i * D * D]));
                 const ReturnResult r = apply_strength(mt.strength, S, s.p[i], s.eps_p[i], s.damage[i], rate);
                 S.store(&s.S[i * D * D]);
+                if (commit && nonlocal_) drive_[i] = r.drive;
                 if (commit && r.deps_p > 0.0) {
                     s.eps_p[i] += r.deps_p;
-                    s.damage[i] = std::min(1.0, s.damage[i] + r.dD);   // damage never heals
-                    s.p[i] = std::max(s.p[i], tensile_limit(mt.strength, s.damage[i], mt.p_min));
+                    if (!(mt.strength.damage_radius > 0.0)) {
+                        s.damage[i] = std::min(1.0, s.damage[i] + r.dD);   // damage never heals
+                        s.p[i] = std::max(s.p[i], tensile_limit(mt.strength, s.damage[i], mt.p_min));
+                    }
                     const double wmass = r.wp / s.rho[i];              // plastic work per unit mass
                     wp[static_cast<std::size_t>(tid) * wps + s.body[i]] += s.mass[i] * wmass;
                     if (params.heat && mt.thermal.cp > 0 && !s.T_fixed[i])
@@ -999,6 +1016,38 @@ template <int D> class Solver {
         if (commit)
             for (int t = 0; t < nt; ++t)
                 for (int b = 0; b < nbody_; ++b) acc_[b].plastic_work += wp[static_cast<std::size_t>(t) * wps + b];
+        if (commit && nonlocal_) nonlocal_damage();
+    }
+
+    // The damage of the materials with damage_radius > 0: each takes the nonlocal average of the
+    // drivers of this step (sph/nonlocal.hpp) over the particles of its material near a source.
+    void nonlocal_damage() {
+        for (std::size_t m = 0; m < materials.size(); ++m) {
+            const Material& mt = materials[m];
+            const double R = mt.strength.damage_radius;
+            if (!(R > 0.0)) continue;
+            V lo, hi;
+            for (int d = 0; d < D; ++d) { lo[d] = std::numeric_limits<double>::max(); hi[d] = -lo[d]; }
+            bool any = false;
+            for (std::size_t i = 0; i < s.n; ++i) {
+                if (s.mat[i] != static_cast<int>(m) || !(drive_[i] > 0.0)) continue;
+                any = true;
+                for (int d = 0; d < D; ++d) { lo[d] = std::min(lo[d], s.x[i * D + d]); hi[d] = std::max(hi[d], s.x[i * D + d]); }
+            }
+            if (!any) continue;
+            std::vector<std::size_t> members;   // every particle within R of a target (a target: within R of a source)
+            for (std::size_t i = 0; i < s.n; ++i) {
+                if (s.mat[i] != static_cast<int>(m)) continue;
+                bool in = true;
+                for (int d = 0; d < D; ++d) in = in && s.x[i * D + d] > lo[d] - 2.0 * R && s.x[i * D + d] < hi[d] + 2.0 * R;
+                if (in) members.push_back(i);
+            }
+            for (std::size_t i : members) vol_nl_[i] = s.mass[i] / s.rho[i];
+            for (const auto& [i, dD] : nonlocal_average<D>(s.x.data(), vol_nl_.data(), drive_.data(), members, R)) {
+                s.damage[i] = std::min(1.0, s.damage[i] + dD);   // damage never heals
+                s.p[i] = std::max(s.p[i], tensile_limit(mt.strength, s.damage[i], mt.p_min));
+            }
+        }
     }
 
     void wrap_periodic() {
@@ -1077,6 +1126,8 @@ template <int D> class Solver {
     }
 
     bool initialized_ = false;
+    bool nonlocal_ = false;              // a material averages its damage (damage_radius > 0)
+    std::vector<double> drive_, vol_nl_;  // this step's local damage drivers, volumes (nonlocal damage only)
     bool pressure_current_ = false;   // set between update_strength(false) and the next compute_rates
     int nbody_ = 1;
     std::vector<double> a_, drho_, de_, dS_, dT_, xsph_, R_, Aover_, muv_, eav_, hfac_;

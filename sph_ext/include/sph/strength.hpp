@@ -10,7 +10,8 @@
 //  JH2        Johnson & Holmquist (1994): sigma* = sigma_i* - D (sigma_i* - sigma_f*),
 //             sigma_i* = A (P* + T*)^N (1 + C ln eps_rate*), sigma_f* = min(B P*^M (1 + C ln eps_rate*), SFMAX),
 //             normalised by sigma_HEL = 1.5 (HEL - P_HEL) and P_HEL; damage D += d_eps_p / eps_f,
-//             eps_f = max(D1 (P* + T*)^D2, EFMIN), D never decreases; tensile pressure limit -T (1 - D).
+//             eps_f = max(D1 (P* + T*)^D2, EFMIN), D never decreases; tensile pressure limit -T (1 - D);
+//             damage_radius > 0: the increments are averaged over that radius (nonlocal, sph/nonlocal.hpp).
 //  Newtonian  viscous fluid, S = 2 mu (eps_dot - tr/3 I)  (set from the strain rate, no rate equation)
 #pragma once
 #include <algorithm>
@@ -33,6 +34,7 @@ struct StrengthParams {
     double eps0 = 1.0;       // reference strain rate [1/s]
     double SFMAX = 1e300;    // cap on the normalised fractured strength
     double EFMIN = 1e-8;     // floor on the plastic strain to fracture
+    double damage_radius = 0.0;  // JH-2: > 0 averages the damage increments over this radius [m] (sph/nonlocal.hpp); 0: local
     double sigma_hel() const { return 1.5 * (HEL - P_HEL); }
 };
 
@@ -73,7 +75,8 @@ inline double jh2_fracture_strain(const StrengthParams& q, double p) {
 // Result of a return mapping.
 struct ReturnResult {
     double deps_p = 0.0;  // plastic strain increment
-    double dD = 0.0;      // damage increment
+    double dD = 0.0;      // damage increment (capped at 1 - D)
+    double drive = 0.0;   // the damage law's local driver d eps_p / eps_f, uncapped (what a nonlocal damage averages)
     double wp = 0.0;      // plastic work per unit volume [J/m^3]
 };
 
@@ -103,7 +106,10 @@ inline ReturnResult apply_strength(const StrengthParams& q, Mat<D>& S, double p,
         case StrengthKind::JH2: {
             const double sy = jh2_strength(q, p, Dm, eps_rate);
             r = radial_return(S, sy, q.G, 0.0);
-            if (r.deps_p > 0.0) r.dD = std::min(r.deps_p / jh2_fracture_strain(q, p), 1.0 - Dm);
+            if (r.deps_p > 0.0) {
+                r.drive = r.deps_p / jh2_fracture_strain(q, p);
+                r.dD = std::min(r.drive, 1.0 - Dm);
+            }
             break;
         }
     }
