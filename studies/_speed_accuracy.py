@@ -184,7 +184,8 @@ class EnsembleMean:
     """The mean of the runs of one resolution that differ only in a seed (an outcome-like record:
     ``spec.name``, ``spec.config`` of the first run, ``metrics`` = the mean of every numeric metric,
     with ``<key>_sd`` its sample standard deviation, ``<key>_se`` its standard error and
-    ``ensemble_n`` the number of runs), so that :func:`convergence_records` takes the means."""
+    ``ensemble_n`` the number of runs; ``wall_time_s`` the members' mean wall time where they
+    have one), so that :func:`convergence_records` takes the means."""
 
     spec: _EnsembleSpec
     metrics: dict
@@ -211,7 +212,9 @@ def ensemble_means(runs: Sequence, dx_key: str = "dx_m") -> list[EnsembleMean]:
             m[f"{k}_sd"], m[f"{k}_se"] = sd, sd / math.sqrt(n)
         m["ensemble_n"] = len(g)
         base = g[0].spec.name.rsplit("-s", 1)[0]
-        out.append(EnsembleMean(_EnsembleSpec(f"{base} (mean of {len(g)})", g[0].spec.config), m, tuple(g)))
+        walls = [o.wall_time_s for o in g if getattr(o, "wall_time_s", None) is not None]
+        out.append(EnsembleMean(_EnsembleSpec(f"{base} (mean of {len(g)})", g[0].spec.config), m, tuple(g),
+                                sum(walls) / len(walls) if walls else None))
     return out
 
 

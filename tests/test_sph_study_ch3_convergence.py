@@ -186,7 +186,7 @@ def test_ensemble_means_and_the_resolution_of_their_changes():
     vals = {10e-6: [1.0, 1.2, 1.1], 5e-6: [2.0, 2.4], 2.5e-6: [2.5, 2.5, 2.6, 2.4]}
     runs = [SimpleNamespace(spec=SimpleNamespace(name=f"res-dx{dx * 1e6:g}um-s{k}", config=dx),
                             metrics=dict(dx_m=dx, crater_depth_m=v * 1e-6, flag=True, note="x",
-                                         partial=None if k == 0 else 1.0))
+                                         partial=None if k == 0 else 1.0), wall_time_s=10.0 * (k + 1))
             for dx, vs in vals.items() for k, v in enumerate(vs)]
     means = ensemble_means(runs)
     assert [e.metrics["dx_m"] for e in means] == [10e-6, 5e-6, 2.5e-6]   # coarsest first
@@ -198,6 +198,7 @@ def test_ensemble_means_and_the_resolution_of_their_changes():
         assert e.metrics["crater_depth_m_se"] == pytest.approx(a.std(ddof=1) / math.sqrt(len(a)), rel=1e-12)
         assert "flag" not in e.metrics and "note" not in e.metrics and "partial" not in e.metrics
         assert e.spec.name == f"res-dx{dx * 1e6:g}um (mean of {len(vs)})"
+        assert e.wall_time_s == pytest.approx(10.0 * (len(vs) + 1) / 2, rel=1e-15)   # the members' mean
     rows = []
     page = SimpleNamespace(table=lambda caption, header, r, csv_name: rows.extend(r))
     q = ConvergenceQuantity("crater_depth_m", "crater depth", 1e6, "µm")
