@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -25,7 +25,8 @@ help:
 	@echo "  make ch3-convergence-balsara – the same set with Balsara's switch of the artificial viscosity (own runs, reports/ch3-balsara/)"
 	@echo "  make ch3-convergence-crackband – the same set with Balsara's switch and the JH-2 damage as a crack band (own runs, reports/ch3-crackband/)"
 	@echo "  make ch3-convergence-ensemble – the crackband set's 100 and 200 m/s as ensembles of 4 jittered lattices per point (reports/ch3-ensemble/)"
-	@echo "  make ch3-convergence-nonlocal – the same ensembles with a nonlocal JH-2 damage (radius 5 um) instead of the crack band (reports/ch3-nonlocal/)"
+	@echo "  make ch3-convergence-nonlocal – the fast impacts' convergence set and the matrix with Balsara's switch and a nonlocal JH-2 damage (radius 5 um), plus the radius check (reports/ch3-nonlocal/)"
+	@echo "  make ch3-convergence-nonlocal-ensemble – the ensembles with the nonlocal damage instead of the crack band (reports/ch3-nonlocal-ensemble/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
@@ -143,12 +144,23 @@ CH3_ENSEMBLE := --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' --set 
 ch3-convergence-ensemble: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_ENSEMBLE) --reports $(ROOT)/reports/ch3-ensemble
 
-# the same ensembles with the JH-2 damage nonlocal instead of the crack band: each particle's damage
-# increment averaged over a radius of 5 um (a material length: local at dx 5 um, 2 to 8 spacings at
-# 2.5 to 0.625 um; sph/nonlocal.hpp); report under reports/ch3-nonlocal/
+# the fast impacts (259.8 and 300 m/s) of the convergence set with Balsara's switch and the JH-2 damage
+# nonlocal: each particle's damage increment averaged over a radius of 5 um (a material length: local
+# at dx 5 um, 2 to 8 spacings at 2.5 to 0.625 um; sph/nonlocal.hpp), the matrix with it, and the
+# radius check (2.5 / 5 / 10 um at dx 1.25 um, 100 and 200 m/s); the slow impacts are the ensembles
+# below; report under reports/ch3-nonlocal/
+CH3_NONLOCAL := --set 'scene.av_switch="balsara"' --set 'scene.damage_radius_m=5e-6'
 ch3-convergence-nonlocal: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
+	  --set 'resolution_vz_m_per_s=[259.8, 300.0]' --set ref3d=false --set hertz=false --set 'av_check_alphas=[]' \
+	  --set 'boundary_check_layers_m=[]' $(CH3_NONLOCAL) --set 'damage_radius_check_m=[2.5e-6, 5e-6, 10e-6]' \
+	  --reports $(ROOT)/reports/ch3-nonlocal
+
+# the ensembles of ch3-convergence-ensemble with the nonlocal damage instead of the crack band;
+# report under reports/ch3-nonlocal-ensemble/
+ch3-convergence-nonlocal-ensemble: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_ENSEMBLE) --set 'scene.damage_reference_dx_m=0.0' \
-	  --set 'scene.damage_radius_m=5e-6' --reports $(ROOT)/reports/ch3-nonlocal
+	  $(CH3_NONLOCAL) --reports $(ROOT)/reports/ch3-nonlocal-ensemble
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

@@ -211,6 +211,41 @@ measure it.  (These ensembles and the contact runs were computed by c27fcc7, who
 summed the continuity without fused multiply-adds; the code since gives the bits of af897f5 again,
 a round-off difference that moves each member within the ensemble's scatter.)
 
+The nonlocal damage was tried next (``scene.damage_radius_m``: each particle's damage increment is the
+average of the local JH-2 increments d eps_p / eps_f within a radius R, bell weight (1 - r²/R²)²,
+normalised by the particles present, after Pijaudier-Cabot and Bažant, ``sph/nonlocal.hpp``; R = 5 µm,
+so the damage is local at dx 5 µm and spans 2 / 4 / 8 spacings at 2.5 / 1.25 / 0.625 µm; with Balsara's
+switch, without the crack band).  Measured 2026-12-25 on the same AVX2-only EPYC, 2 workers of 1
+thread: ``make ch3-convergence-nonlocal-ensemble`` (the ensembles above, 34 runs in 58 min 15 s, the
+dx 0.625 µm runs 690-718 s of engine time at 100 m/s and 851-867 s at 200 m/s, 1.3 and 1.6 x the
+local crack-band runs' 528-566 s: the average over ~200 neighbours in the yielding zone) and ``make
+ch3-convergence-nonlocal`` (the fast impacts on the perfect lattice, the matrix and the radius check,
+23 runs in 21 min 13 s).  Crater depth at dx 5 / 2.5 / 1.25 / 0.625 µm (means ± sd of 4 at 100 and
+200 m/s):
+
+=====================  ==============================================  =================================
+V_z                    crater depth (µm)                               three finest: p, Richardson, GCI
+=====================  ==============================================  =================================
+100 m/s                2.61 ± 0.05 / 3.71 ± 0.05 / 4.25 ± 0.03 / 4.66 ± 0.01   p = 0.42, 5.87 µm, GCI 32 %
+200 m/s                7.53 ± 0.03 / 9.14 ± 0.04 / 10.06 ± 0.04 / 10.80 ± 0.01  p = 0.33, 13.6 µm, GCI 33 %
+259.8 m/s              9.40 / 12.06 / 13.03 / 13.97                     p = 0.05, no limit (GCI 222 %)
+300 m/s                10.23 / 13.59 / 15.11 / 15.85                    p = 1.03, 16.57 µm, GCI 5.7 %
+=====================  ==============================================  =================================
+
+What it does: the lattice no longer matters (the sd at 0.625 µm falls from 0.08 / 0.67 µm to 0.01 /
+0.01 µm, so single perfect-lattice runs now stand for their ensembles) and the 100 m/s fall turns into
+a monotone rise.  What it does not: converge.  Every depth now grows with refinement at an order of
+0.3-0.4 at the slow impacts, and the fast impacts, which converged with the local damage (GCI 0.15 % and
+0.09 % with the switch alone), no longer do.  The damage spreads to R around every yielding particle
+(the damaged share of the layer at 200 m/s and dx 1.25 µm is 0.79 / 0.94 / 0.98 for R = 2.5 / 5 / 10
+µm), so the crater depends on the radius too: at dx 1.25 µm, R = 2.5 / 5 / 10 µm gives 3.64 / 4.29 /
+4.46 µm at 100 m/s and 9.61 / 10.02 / 10.27 µm at 200 m/s (the radius check on the page).  What is left
+of the dx dependence is not the damage: with the nonlocal damage at dx 2.5 µm and 200 m/s, the
+viscosity's alpha 0.5 / 1 / 2 gives 9.67 / 9.15 / 8.29 µm, so halving the AV stress (∝ alpha h) adds
+0.52 µm where halving dx adds 0.92 µm: about half of each refinement's change is the artificial
+viscosity's h in the comminuted layer, the rest the contact's first-order error (the elastic
+depression above).  The nonlocal damage therefore stays an option; the production is unchanged.
+
 Before the ensembles: the next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
 within minutes); no dx within the budget meets the goal, and the depth-against-V_z fit is not
@@ -259,6 +294,13 @@ class ImpactStudyConfig(Config):
     av_check_alphas: tuple[float, ...] = param((0.5, 2.0), doc="artificial-viscosity alphas of the AV check (the "
                                                                "normal 200 m/s impact at the main dx; empty: none)",
                                                gt=0.0)
+    damage_radius_check_m: tuple[float, ...] = param((), unit="m", doc="radii of the nonlocal-damage check: the "
+                                                     "normal impacts at damage_radius_check_vz_m_per_s at "
+                                                     "damage_radius_check_dx_m with each nonlocal radius (the "
+                                                     "material length's weight in the crater; empty: none)", gt=0.0)
+    damage_radius_check_dx_m: float = param(1.25e-6, unit="m", doc="dx of the nonlocal-damage check", gt=0.0)
+    damage_radius_check_vz_m_per_s: tuple[float, ...] = param((100.0, 200.0), unit="m/s",
+                                                              doc="V_z of the nonlocal-damage check", gt=0.0)
     ref3d: bool = param(True, doc="run the 2D-against-3D pair")
     ref3d_width_m: float = param(200e-6, unit="m", doc="block width of the 2D/3D pair", gt=0.0)
     ref3d_depth_m: float = param(75e-6, unit="m", doc="block depth of the 2D/3D pair", gt=0.0)
@@ -277,7 +319,8 @@ class ImpactStudyConfig(Config):
 
 # finished runs kept whole in the repository (config, meta, metrics; tbcrun.runs.RunArchive), restored
 # when their folders are missing: the seeded resolution runs of make ch3-convergence-ensemble (32 runs,
-# 41 min on 2 workers), whose report reads only their metrics
+# 41 min on 2 workers) and of make ch3-convergence-nonlocal-ensemble (32 runs, 58 min), whose reports
+# read only their metrics
 RUN_ARCHIVE = Path(__file__).with_name("archive") / "ch3-runs.json"
 
 
@@ -337,6 +380,12 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
         if not math.isclose(alpha, cfg.scene.av_alpha):
             runs.append(RunSpec(f"av{alpha:g}-v200", replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=200.0, frames=0,
                                                              av_alpha=alpha)))
+    for R in cfg.damage_radius_check_m:
+        for vz in cfg.damage_radius_check_vz_m_per_s:
+            runs.append(RunSpec(f"dr{R * 1e6:g}um-v{vz:g}",
+                                replace(cfg.scene, dx_m=cfg.damage_radius_check_dx_m, vx_m_per_s=0.0, vz_m_per_s=vz,
+                                        frames=0, damage_reference_dx_m=0.0, damage_radius_m=R),
+                                cost=resolution_cost(cfg.scene.dx_m, cfg.damage_radius_check_dx_m)))
     for L in cfg.boundary_check_layers_m:
         runs.append(RunSpec(_layer_name(cfg, L),
                             replace(cfg.scene, vx_m_per_s=0.0, vz_m_per_s=cfg.boundary_check_speed_m_per_s, frames=0,
@@ -536,6 +585,9 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
         metrics["av_check"] = _av_report(cfg, main, av, page)
     if layer:
         metrics["boundary_check"] = _boundary_report(cfg, main, layer, page)
+    dr = [o for o in outcomes if o.spec.name.startswith("dr")]
+    if dr:
+        metrics["damage_radius_check"] = _damage_radius_report(dr, page)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}
 
@@ -665,6 +717,32 @@ def _av_report(cfg: ImpactStudyConfig, main, av, page) -> dict:
                [[o.spec.name, o.spec.config.av_alpha] + [o.metrics.get(k, 0.0) * f for k, _, f, _ in _AV_KEYS]
                 + [o.metrics["engine_wall_s"]] for o in runs], csv_name="av_check.csv")
     return {f"{o.spec.config.av_alpha:g}": {k: o.metrics.get(k) for k, *_ in _AV_KEYS} for o in runs}
+
+
+_RADIUS_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"),
+                ("crater_depth_smoothed_m", "crater depth, smoothed", 1e6, "µm"),
+                ("crater_area_m2", "crater area", 1e12, "µm²"),
+                ("damaged_fraction_top", "damaged fraction of the JH-2 layer", 1.0, "-"),
+                ("rebound_vz_m_per_s", "V_z at the end", 1.0, "m/s"))
+
+
+def _damage_radius_report(runs, page) -> dict:
+    """The normal impacts at one dx with the nonlocal damage over several radii: how much of the
+    crater the material length sets (a radius of a spacing or less is the local law)."""
+    runs = sorted(runs, key=lambda o: (o.spec.config.vz_m_per_s, o.spec.config.damage_radius_m))
+    page.heading("Nonlocal-damage check: the radius")
+    page.text("The nonlocal JH-2 damage averages each step's damage increments over a radius R (sph/nonlocal.hpp): "
+              "a material length, so the crater converges to a value that depends on R. The same impacts at one "
+              "dx with several R say by how much.")
+    page.table("Nonlocal radius check", ["run", "V_z (m/s)", "dx (µm)", "R (µm)", "R / dx"]
+               + [f"{t} ({u})" for _, t, _, u in _RADIUS_KEYS] + ["wall (s)"],
+               [[o.spec.name, o.spec.config.vz_m_per_s, o.spec.config.dx_m * 1e6, o.spec.config.damage_radius_m * 1e6,
+                 o.spec.config.damage_radius_m / o.spec.config.dx_m]
+                + [(o.metrics.get(k) if o.metrics.get(k) is not None else float("nan")) * f for k, _, f, _ in _RADIUS_KEYS]
+                + [o.metrics["engine_wall_s"]] for o in runs], csv_name="damage_radius_check.csv")
+    return {o.spec.name: dict(vz_m_per_s=o.spec.config.vz_m_per_s, dx_m=o.spec.config.dx_m,
+                              damage_radius_m=o.spec.config.damage_radius_m,
+                              **{k: o.metrics.get(k) for k, *_ in _RADIUS_KEYS}) for o in runs}
 
 
 _BOUNDARY_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"), ("crater_width_m", "crater width", 1e6, "µm"),

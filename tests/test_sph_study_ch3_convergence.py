@@ -219,3 +219,13 @@ def test_seeded_resolution_series_runs_every_point_on_every_seed():
     assert {(s.config.dx_m, s.config.seed, s.config.lattice_jitter) for s in res} == \
         {(d, k, 0.02) for d in (5e-6, 2.5e-6) for k in (1, 2, 3)}
     assert len({s.run_id for s in res}) == 6
+
+
+def test_damage_radius_check_runs_every_radius_at_its_dx_without_the_crack_band():
+    cfg = STUDY.config(data={"damage_radius_check_m": (2.5e-6, 10e-6), "damage_radius_check_dx_m": 1.25e-6,
+                             "scene": {"damage_reference_dx_m": 2.5e-6}})
+    dr = [s for s in STUDY.design(cfg) if s.name.startswith("dr")]
+    assert sorted(s.name for s in dr) == sorted(f"dr{r:g}um-v{v:g}" for r in (2.5, 10) for v in (100, 200))
+    assert {(s.config.damage_radius_m, s.config.vz_m_per_s, s.config.dx_m, s.config.damage_reference_dx_m)
+            for s in dr} == {(r, v, 1.25e-6, 0.0) for r in (2.5e-6, 10e-6) for v in (100.0, 200.0)}
+    assert not [s for s in STUDY.design(STUDY.config()) if s.name.startswith("dr")]   # none by default
