@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -26,6 +26,7 @@ help:
 	@echo "  make ch3-convergence-crackband – the same set with Balsara's switch and the JH-2 damage as a crack band (own runs, reports/ch3-crackband/)"
 	@echo "  make ch3-convergence-ensemble – the crackband set's 100 and 200 m/s as ensembles of 4 jittered lattices per point (reports/ch3-ensemble/)"
 	@echo "  make ch3-convergence-nonlocal – the fast impacts' convergence set and the matrix with Balsara's switch and a nonlocal JH-2 damage (radius 5 um), plus the radius check (reports/ch3-nonlocal/)"
+	@echo "  make ch3-convergence-nonlocal-contact – the normal impacts at every V_z with the nonlocal damage and surface contact between the bodies (reports/ch3-nonlocal-contact/)"
 	@echo "  make ch3-convergence-nonlocal-ensemble – the ensembles with the nonlocal damage instead of the crack band (reports/ch3-nonlocal-ensemble/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
@@ -155,6 +156,16 @@ ch3-convergence-nonlocal: setup
 	  --set 'resolution_vz_m_per_s=[259.8, 300.0]' --set ref3d=false --set hertz=false --set 'av_check_alphas=[]' \
 	  --set 'boundary_check_layers_m=[]' $(CH3_NONLOCAL) --set 'damage_radius_check_m=[2.5e-6, 5e-6, 10e-6]' \
 	  --reports $(ROOT)/reports/ch3-nonlocal
+
+# the normal impacts at every V_z of the design on the perfect lattice with Balsara's switch, the
+# nonlocal damage and the bodies meeting by surface contact (scene.interbody="contact");
+# report under reports/ch3-nonlocal-contact/
+ch3-convergence-nonlocal-contact: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
+	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'speeds_m_per_s=[100.0, 200.0, 300.0]' \
+	  --set 'angles_deg=[0.0]' --set 'vx_series_m_per_s=[0.0]' --set ref3d=false --set hertz=false \
+	  --set 'av_check_alphas=[]' --set 'boundary_check_layers_m=[]' $(CH3_NONLOCAL) \
+	  --set 'scene.interbody="contact"' --reports $(ROOT)/reports/ch3-nonlocal-contact
 
 # the ensembles of ch3-convergence-ensemble with the nonlocal damage instead of the crack band;
 # report under reports/ch3-nonlocal-ensemble/
