@@ -253,13 +253,12 @@ test suite), crater depth at dx 5 / 2.5 / 1.25 / 0.625 µm: 100 m/s 3.24 / 4.20 
 last two halvings +0.1 % and +1.7 %: within 2 %, but the changes grow, so no order); 200 m/s 7.26 /
 9.69 / 10.12 / 10.17 µm (p = 3.1, Richardson 10.17 µm, GCI 0.08 %; the material 2.5 and 5 µm deep:
 GCI 0.37 % and 0.38 %); 259.8 m/s 9.77 / 12.44 / 12.91 / 13.27 µm (p = 0.41, GCI 10 %); 300 m/s
-10.81 / 14.15 / 14.54 µm at the three coarser (the 0.625 µm run was not finished when this was
-written).  So the two first-order errors named above, the local damage's localisation and the
+10.81 / 14.15 / 14.54 / 15.21 µm (the changes grow: divergent).  So the two first-order errors named above, the local damage's localisation and the
 pressure rule's gap at the interface, were what kept the slow impacts apart: removed together, the
 200 m/s depth converges and the 100 m/s one stays within 2 %.  Not converged with them: the crater
 area (200 m/s 201 / 225 / 242 µm², p = 0.45, GCI 25 %; it grows with the damaged zone that the
-contact lets the sphere open) and the fast impacts (259.8 m/s GCI 10 %, where the local damage with
-the pressure rule gave 0.15 %).  The production is unchanged until the matrix, the fits and the 2D/3D
+contact lets the sphere open) and the fast impacts (259.8 m/s GCI 10 %, 300 m/s divergent, where the
+local damage with the pressure rule gave 0.15 % and 0.09 %).  The production is unchanged until the matrix, the fits and the 2D/3D
 pair are redone with all three and the area and the fast impacts are understood.
 
 Before the ensembles: the next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
