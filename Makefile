@@ -138,24 +138,27 @@ ch3-convergence-crackband: setup
 # the slow impacts (100 and 200 m/s) of the crackband set as ensembles: each point run on 4 lattices
 # jittered by +-0.01 dx (seeds 1-4), the grid convergence of the means and each refinement's change
 # over its standard error; report under reports/ch3-ensemble/
-CH3_ENSEMBLE := --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' --set 'resolution_vz_m_per_s=[100.0, 200.0]' \
+# (CH3_NO_CHECKS: none of the matrix's side runs; CH3_SLOW_SEEDED: the slow impacts' seeded set with
+# Balsara's switch, the damage model left to each target)
+CH3_NO_CHECKS := --set ref3d=false --set hertz=false --set 'av_check_alphas=[]' --set 'boundary_check_layers_m=[]'
+CH3_SLOW_SEEDED := --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' --set 'resolution_vz_m_per_s=[100.0, 200.0]' \
   --set 'resolution_seeds=[1, 2, 3, 4]' --set 'speeds_m_per_s=[100.0, 200.0]' --set 'angles_deg=[0.0]' \
-  --set 'vx_series_m_per_s=[]' --set ref3d=false --set hertz=false --set 'av_check_alphas=[]' \
-  --set 'boundary_check_layers_m=[]' --set 'scene.av_switch="balsara"' --set 'scene.damage_reference_dx_m=2.5e-6'
+  --set 'vx_series_m_per_s=[]' $(CH3_NO_CHECKS) --set 'scene.av_switch="balsara"'
 ch3-convergence-ensemble: setup
-	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_ENSEMBLE) --reports $(ROOT)/reports/ch3-ensemble
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_SLOW_SEEDED) --set 'scene.damage_reference_dx_m=2.5e-6' \
+	  --reports $(ROOT)/reports/ch3-ensemble
 
 # the fast impacts (259.8 and 300 m/s) of the convergence set with Balsara's switch and the JH-2 damage
 # nonlocal: each particle's damage increment averaged over a radius of 5 um (a material length: local
 # at dx 5 um, 2 to 8 spacings at 2.5 to 0.625 um; sph/nonlocal.hpp), the matrix with it, and the
 # radius check (2.5 / 5 / 10 um at dx 1.25 um, 100 and 200 m/s); the slow impacts are the ensembles
 # below; report under reports/ch3-nonlocal/
-CH3_NONLOCAL := --set 'scene.av_switch="balsara"' --set 'scene.damage_radius_m=5e-6'
+NONLOCAL_R := --set 'scene.damage_radius_m=5e-6'
+CH3_NONLOCAL := --set 'scene.av_switch="balsara"' $(NONLOCAL_R)
 ch3-convergence-nonlocal: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
-	  --set 'resolution_vz_m_per_s=[259.8, 300.0]' --set ref3d=false --set hertz=false --set 'av_check_alphas=[]' \
-	  --set 'boundary_check_layers_m=[]' $(CH3_NONLOCAL) --set 'damage_radius_check_m=[2.5e-6, 5e-6, 10e-6]' \
-	  --reports $(ROOT)/reports/ch3-nonlocal
+	  --set 'resolution_vz_m_per_s=[259.8, 300.0]' $(CH3_NO_CHECKS) $(CH3_NONLOCAL) \
+	  --set 'damage_radius_check_m=[2.5e-6, 5e-6, 10e-6]' --reports $(ROOT)/reports/ch3-nonlocal
 
 # the normal impacts at every V_z of the design on the perfect lattice with Balsara's switch, the
 # nonlocal damage and the bodies meeting by surface contact (scene.interbody="contact");
@@ -163,15 +166,14 @@ ch3-convergence-nonlocal: setup
 ch3-convergence-nonlocal-contact: setup
 	$(STUDY_RUN) ch3 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6, 0.625e-6]' \
 	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'speeds_m_per_s=[100.0, 200.0, 300.0]' \
-	  --set 'angles_deg=[0.0]' --set 'vx_series_m_per_s=[0.0]' --set ref3d=false --set hertz=false \
-	  --set 'av_check_alphas=[]' --set 'boundary_check_layers_m=[]' $(CH3_NONLOCAL) \
+	  --set 'angles_deg=[0.0]' --set 'vx_series_m_per_s=[0.0]' $(CH3_NO_CHECKS) $(CH3_NONLOCAL) \
 	  --set 'scene.interbody="contact"' --reports $(ROOT)/reports/ch3-nonlocal-contact
 
 # the ensembles of ch3-convergence-ensemble with the nonlocal damage instead of the crack band;
 # report under reports/ch3-nonlocal-ensemble/
 ch3-convergence-nonlocal-ensemble: setup
-	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_ENSEMBLE) --set 'scene.damage_reference_dx_m=0.0' \
-	  $(CH3_NONLOCAL) --reports $(ROOT)/reports/ch3-nonlocal-ensemble
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_SLOW_SEEDED) $(NONLOCAL_R) \
+	  --reports $(ROOT)/reports/ch3-nonlocal-ensemble
 
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)

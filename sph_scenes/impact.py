@@ -122,8 +122,7 @@ def build(cfg: ImpactConfig):
                         interbody_contact=cfg.interbody == "contact")
     scale = M.crack_band_scale(dx, cfg.damage_reference_dx_m) if cfg.damage_reference_dx_m > 0 else 1.0
     top = sim.add_material(M.alumina("jh2" if cfg.coating_strength == "jh2" else "elastic",
-                                     fracture_strain_scale=scale,
-                                     damage_radius_m=cfg.damage_radius_m if cfg.coating_strength == "jh2" else 0.0))
+                                     fracture_strain_scale=scale, damage_radius_m=cfg.damage_radius_m))
     sup_mat = M.alumina("elastic")
     sup = sim.add_material(sup_mat)
     ball = sim.add_material(M.alumina("elastic"))
