@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch4-convergence-nonlocal-contact ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -29,9 +29,10 @@ help:
 	@echo "  make ch3-convergence-nonlocal-contact – the normal impacts at every V_z with the nonlocal damage and surface contact between the bodies (reports/ch3-nonlocal-contact/)"
 	@echo "  make ch3-convergence-nonlocal-ensemble – the ensembles with the nonlocal damage instead of the crack band (reports/ch3-nonlocal-ensemble/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
-	@echo "  make ch4-convergence – ch4 plus series G at every angle at dx 5/2.5/1.25 um (reuses ch4's runs)"
+	@echo "  make ch4-convergence – ch4's convergence set alone: series G at every angle at dx 5/2.5/1.25 um (reports/ch4-convergence/)"
+	@echo "  make ch4-convergence-nonlocal-contact – series G at 30/90 deg with nonlocal damage, Balsara and surface contact (reports/ch4-nonlocal-contact/)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
-	@echo "  make ch5-convergence – ch5 plus its grid-convergence set (three depths at dx 5/2.5/1.25 um; reuses ch5's runs)"
+	@echo "  make ch5-convergence – ch5's convergence set alone: three depths at dx 5/2.5/1.25 um on the smaller block (reports/ch5-convergence/)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
 	@echo "  make calibrate-lammps – the same calibration on LAMMPS bpm/rotational, YADE beside it (issue #26)"
@@ -178,20 +179,36 @@ ch3-convergence-nonlocal-ensemble: setup
 ch4: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS)
 
-# ch4 with series G's grid-convergence set: one grain at every series-G angle at dx 5, 2.5 and 1.25 um
-# (about 40 min a run at 1.25 um, 1 thread), so that the Zeng-Kim C is fitted at each dx; GCI table on the
-# ch4 page (reuses ch4's runs)
+# ch4's grid-convergence set alone: series G (one grain) at every angle at dx 5, 2.5 and 1.25 um, so that
+# the Zeng-Kim C is fitted at each dx; the jet runs and the checks are left out (GCI table and speed-accuracy
+# chart in reports/ch4-convergence/; the runs are ch4's own, so `make ch4` reuses them and vice versa)
+CH4_SERIES_G_ONLY := --set 'concentrations_wt_percent=[]' --set 'angles_deg=[]' --set water_only=false \
+  --set 'resolution_dx_m=[]' --set 'jet_layer_check_angles_deg=[]' --set 'grain_target_check_angles_deg=[]' \
+  --set 'grain_layer_check_thickness_m=[]' --set 'grain_layer_check_strength=[]' --set 'grain_pair_angles_deg=[]'
 ch4-convergence: setup
-	$(STUDY_RUN) ch4 --workers $(WORKERS) --set 'grain_resolution_angles_deg=[30.0, 45.0, 60.0, 90.0]'
+	$(STUDY_RUN) ch4 --workers $(WORKERS) $(CH4_SERIES_G_ONLY) \
+	  --set 'grain_resolution_angles_deg=[30.0, 45.0, 60.0, 90.0]' --reports $(ROOT)/reports/ch4-convergence
+
+# the same set at 30 and 90 deg with the nonlocal JH-2 damage (radius 5 um), Balsara's switch and surface
+# contact between grain and coating: the combination that converged ch3's 200 m/s crater (issue #24)
+ch4-convergence-nonlocal-contact: setup
+	$(STUDY_RUN) ch4 --workers $(WORKERS) $(CH4_SERIES_G_ONLY) --set 'grain_angles_deg=[30.0, 90.0]' \
+	  --set 'grain_resolution_angles_deg=[30.0, 90.0]' --set grain.damage_radius_m=5e-6 \
+	  --set 'grain.av_switch="balsara"' --set 'grain.interbody="contact"' \
+	  --reports $(ROOT)/reports/ch4-nonlocal-contact
 
 ch5: setup
 	$(STUDY_RUN) ch5 --workers $(WORKERS)
 
-# ch5 with its grid-convergence set: the reference cut (5 m/s, sharp, 26.6 deg) at each depth of cut at
-# dx 5, 2.5 and 1.25 um (about 2 h a depth at 1.25 um, 1 thread); GCI table on the ch5 page (reuses ch5's runs)
+# ch5's grid-convergence set alone: the reference cut (5 m/s, sharp, 26.6 deg, unscaled) at each depth of cut
+# at dx 5, 2.5 and 1.25 um on ref3d_scene's smaller 2D block (12 columns, 80 um tall, 60 um of travel: at
+# 1.25 um about a quarter of the main block's cost); the matrix and the checks are left out (GCI table and
+# speed-accuracy chart in reports/ch5-convergence/)
 ch5-convergence: setup
-	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]' \
-	  --set 'resolution_depths_m=[20e-6, 30e-6, 40e-6]'
+	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'speeds_m_per_s=[]' --set mass_scale_check_s=0 \
+	  --set column_bodies_check=false --set ref3d=false --set 'resolution_block="ref3d"' \
+	  --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]' --set 'resolution_depths_m=[20e-6, 30e-6, 40e-6]' \
+	  --reports $(ROOT)/reports/ch5-convergence
 
 calibrate: setup
 	cd $(ROOT) && $(PY) -m calibration run --workers $(WORKERS)

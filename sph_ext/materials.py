@@ -165,11 +165,13 @@ def alumina_coating() -> _core.Material:
     return alumina("jh2")
 
 
-def zirconia(eos: str = "polynomial") -> _core.Material:
+def zirconia(eos: str = "polynomial", damage_radius_m: float = 0.0) -> _core.Material:
     """SPEC §5/§6 zirconia: rho 5850, G 95.31 GPa, JH-2, k 2.0, cp 278, plastic heat 1.0.
-    EOS: JH-2 polynomial with K1 130.95 GPa (SPEC gives no zirconia Mie-Grueneisen set)."""
+    EOS: JH-2 polynomial with K1 130.95 GPa (SPEC gives no zirconia Mie-Grueneisen set).
+    ``damage_radius_m`` > 0: nonlocal JH-2 damage over that radius [m] (see :func:`jh2`)."""
     G = 95.31e9
-    return material(polynomial_eos(5850.0, JH2_K1), jh2(G, **JH2_SPEC), k=2.0, cp=278.0, plastic_heat=1.0)
+    return material(polynomial_eos(5850.0, JH2_K1), jh2(G, **JH2_SPEC, damage_radius=damage_radius_m), k=2.0,
+                    cp=278.0, plastic_heat=1.0)
 
 
 def water() -> _core.Material:

@@ -79,21 +79,22 @@ def standoff_of(cfg: AWJConfig) -> float:
 
 
 def add_target(sim, width_m: float, depth_m: float, dx: float, absorbing_layer_m: float = 0.0,
-               absorbing_strength: float | None = None) -> np.ndarray:
+               absorbing_strength: float | None = None, damage_radius_m: float = 0.0) -> np.ndarray:
     """The SPEC ZrO2 target (JH-2) as body 0: width × depth below z = 0 (3D: width × width ×
     depth, centred on x = y = 0), the bottom and the sides fixed (two particle rows), the top
     free. With ``absorbing_layer_m`` = L > 0 the block grows by L on each side and at the bottom
     and that band is an absorbing layer (:mod:`sph_ext.absorbing`, c the zirconia longitudinal
     wave speed): the width × depth region keeps its size, the waves leaving it are damped
-    instead of reflected by the fixed faces. Returns the particle positions (n, sim.dim) [m],
-    z last."""
+    instead of reflected by the fixed faces. ``damage_radius_m`` > 0: the JH-2 damage is nonlocal
+    over that radius [m] (:func:`sph_ext.materials.jh2`). Returns the particle positions (n, sim.dim)
+    [m], z last."""
     import sph_ext as sx
     from sph_ext import absorbing
     from sph_ext import materials as M
 
     if absorbing_layer_m < 0:
         raise ValueError(f"absorbing_layer_m = {absorbing_layer_m:g} m must be >= 0")
-    zmat = M.zirconia()
+    zmat = M.zirconia(damage_radius_m=damage_radius_m)
     zr = sim.add_material(zmat)
     L = float(absorbing_layer_m)
     hw = 0.5 * width_m + L

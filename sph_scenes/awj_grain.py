@@ -19,7 +19,11 @@ strength, body 0), width × depth, bottom and sides fixed (two particle rows), t
 the outgoing stress wave (:mod:`sph_ext.absorbing`, ``absorbing_strength`` = ζ_max L / c) instead
 of letting the fixed faces send it back into the crater (see ``studies/ch4_awj.py`` for what that
 changes). Only compressive pressure and artificial viscosity act across the grain–coating
-interface (frictionless, no adhesion). The window is ``t_window_s`` after first contact.
+interface (frictionless, no adhesion), or with ``interbody = "contact"`` a frictionless penalty
+where the particles' surfaces overlap. ``av_switch = "balsara"`` and ``damage_radius_m`` (a
+nonlocal JH-2 damage) are the other two switches of the grid-convergence work (issue #24, as in
+:mod:`sph_scenes.impact`); all three are off by default. The window is ``t_window_s`` after first
+contact.
 
 Eroded (SPEC §5, the same rule as the jet scene): coating particles whose density fell below the
 initial one by ``eroded_density_drop`` or that moved above the original surface by more than dx.
@@ -27,7 +31,12 @@ Also reported: the detached mass alone (lifted more than dx above the original s
 bound of what the impact removes, where the eroded mass, which counts the cracked and dilated
 material, is an upper one), the fully damaged mass (JH-2 D > 0.99), the crater (permanent
 downward displacement of the original surface particles: depth, width, cross-section area) and
-the grain's rebound.
+the grain's rebound. Two measures without a threshold, beside the counts (issue #24: a count
+of particles past a threshold moves with dx): the mass-weighted damage sum m D
+(``ER_damage_integral``) and the volume the target gained by dilation, sum m (1/rho - 1/rho0)
+where rho < rho0 (the opened crack volume; ``ER_dilated`` = rho0 times it per grain mass).
+``ER_crater`` = rho0 times the crater's volume below the original surface per grain mass (near 0
+where the grain rebounds and the damaged surface swells instead of sinking).
 
 The erosion ratio of one grain ER = eroded mass / grain mass (kg/kg; both per metre of depth in
 2D, both in kg in 3D, where the mass metrics end in ``_kg`` instead of ``_kg_per_m``) is what
@@ -44,7 +53,7 @@ import numpy as np
 
 from sph_ext.absorbing import DEFAULT_STRENGTH
 from sph_scenes import run_recorded
-from sph_scenes.awj import RHO_ABR, add_target, detached_mask, eroded_mask, pit_profile
+from sph_scenes.awj import RHO_ABR, RHO_ZRO2, add_target, detached_mask, eroded_mask, pit_profile
 from tbcrun import Config, param
 
 
@@ -70,6 +79,16 @@ class GrainImpactConfig(Config):
                                      record_default=False)
     absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
                                       record_default=False)
+    av_switch: str = param("none", doc="switch of the artificial viscosity ('balsara' or 'none'; as "
+                           "sph_scenes.impact.ImpactConfig.av_switch, issue #24)", choices=("none", "balsara"),
+                           record_default=False)
+    interbody: str = param("pressure", doc="how the grain and the coating meet: 'pressure' (compressive pressure and "
+                           "AV across the interface at the kernel's reach) or 'contact' (a frictionless penalty where "
+                           "the particles' surfaces overlap; SolverParams.interbody_contact, issue #24)",
+                           choices=("pressure", "contact"), record_default=False)
+    damage_radius_m: float = param(0.0, unit="m", doc="nonlocal JH-2 damage of the target: each particle's damage "
+                                   "increment averaged over this radius (a material length; sph/nonlocal.hpp, issue "
+                                   "#24); 0: the local law", ge=0.0, record_default=False)
 
 
 def grain_mass_kg_per_m(cfg: GrainImpactConfig) -> float:
@@ -91,8 +110,10 @@ def build(cfg: GrainImpactConfig):
     if cfg.target_width_m < 4 * cfg.grain_diameter_m or cfg.target_depth_m < 2 * cfg.grain_diameter_m:
         raise ValueError("target_width_m must be at least 4 and target_depth_m at least 2 grain diameters "
                          "(the fixed faces would touch the crater)")
-    sim = sx.Simulation(cfg.dim, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta)
-    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx, cfg.absorbing_layer_m, cfg.absorbing_strength)
+    sim = sx.Simulation(cfg.dim, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, av_switch=cfg.av_switch,
+                        interbody_contact=cfg.interbody == "contact")
+    xt = add_target(sim, cfg.target_width_m, cfg.target_depth_m, dx, cfg.absorbing_layer_m, cfg.absorbing_strength,
+                    damage_radius_m=cfg.damage_radius_m)
     abr = sim.add_material(M.alumina("elastic"))
     a = math.radians(cfg.angle_deg)
     R = 0.5 * cfg.grain_diameter_m
@@ -110,7 +131,7 @@ def build(cfg: GrainImpactConfig):
 
 
 def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
-    from sph_scenes.impact import crater
+    from sph_scenes.impact import FIXED_DEPTHS_M, crater, displacement_at_depth, fixed_depth_key
 
     outdir = Path(outdir)
     sim, info = build(cfg)
@@ -144,6 +165,12 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
     m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
     m_dmg = float(mass[D > 0.99].sum())
+    # two integrals over the target with no threshold (issue #24: a count of particles past a
+    # threshold moves with dx): the mass-weighted damage and the volume the target gained by
+    # dilation (cracks opened: sum of m (1/rho - 1/rho0) where rho < rho0)
+    rho1 = np.array(s.rho[:nt])
+    m_dmg_int = float(np.sum(mass * D))
+    dil = float(np.sum(mass * np.clip(1.0 / rho1 - 1.0 / RHO_ZRO2, 0.0, None)))
     in_layer = np.array(s.damp[:nt]) > 0.0     # target particles of the absorbing layer
     cr = crater(x0, x1[:nt], info["z_surface"], dx, cfg.dim, 0.5 * cfg.grain_diameter_m)
     # the pit profile in the impact plane (3D: the two lattice rows next to y = 0)
@@ -152,7 +179,13 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     mg = grain_mass_kg_per_m(cfg)
     dz = info["z_surface"] - x0[D > 0.99, -1]
     ke0 = 0.5 * float(np.sum(s.mass[nt:])) * cfg.speed_m_per_s ** 2
-    np.savez_compressed(outdir / "fields.npz", final_x_m=x1, n_target=nt, eroded=er, ever_eroded=ever,
+    fixed = {}
+    for d0 in FIXED_DEPTHS_M:
+        if d0 >= 0.5 * dx:
+            dd = displacement_at_depth(x0, x1[:nt], info["z_surface"], dx, cfg.dim, d0)
+            fixed[fixed_depth_key(d0)] = dd["max_m"]
+            fixed[fixed_depth_key(d0, smoothed=True)] = dd["smoothed_m"]
+    np.savez_compressed(outdir / "fields.npz", final_x_m=x1, initial_x_m=x0, n_target=nt, eroded=er, ever_eroded=ever,
                         final_damage=np.array(s.damage), body=np.array(s.body),
                         profile_x_m=pit["profile_x_m"], profile_depth_m=pit["profile_depth_m"],
                         **{f"h_{k}": v for k, v in H.items()})
@@ -168,8 +201,13 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
            f"eroded_mass_{kg}": m_er, f"eroded_mass_cumulative_{kg}": float(mass[ever].sum()),
            f"damaged_mass_{kg}": m_dmg, f"detached_mass_{kg}": m_det},
         ER_eroded=m_er / mg, ER_damaged=m_dmg / mg, ER_detached=m_det / mg,
+        **{f"damage_integral_{kg}": m_dmg_int, f"dilated_volume_{'m2' if cfg.dim == 2 else 'm3'}": dil},
+        ER_damage_integral=m_dmg_int / mg, ER_dilated=RHO_ZRO2 * dil / mg,
         damaged_depth_m=float(dz.max()) if dz.size else 0.0,
         crater_depth_m=cr["depth_m"], crater_width_m=cr["width_m"], crater_area_m2=cr["area_m2"],
+        crater_depth_smoothed_m=cr["depth_smoothed_m"], crater_area_fixed_m2=cr["area_fixed_m2"],
+        crater_volume_m3=cr["volume_m3"], **fixed,
+        ER_crater=RHO_ZRO2 * cr["volume_m3"] / mg,
         pit_depth_m=pit["pit_depth_m"], pit_width_m=pit["pit_width_m"],
         rebound_vz_m_per_s=float(H["grain_vz_m_per_s"][-1]), rebound_vx_m_per_s=float(H["grain_vx_m_per_s"][-1]),
         grain_energy_kept=float(H["kinetic_grain_J"][-1]) / ke0,

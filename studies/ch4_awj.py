@@ -305,8 +305,6 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from tbc_analysis.analytic.erosion import fit_zeng_kim_efficiency
-
     from sph_scenes.awj import pit_profile
 
     pair_runs = [o for o in outcomes if o.spec.name.startswith("pair")]
@@ -318,14 +316,32 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
                       and o.spec.config.absorbing_layer_m > 0]
     outcomes = [o for o in outcomes if not isinstance(o.spec.config, GrainImpactConfig) and o not in jet_layer_runs]
     by = {o.spec.name: o for o in outcomes}
-    sc = cfg.scene
     for o in outcomes:   # the pit from the saved final state (2-dx bins), same rule as the scene
         f = np.load(o.folder.path / "fields.npz")
         nt = int(f["n_target"])
         pit = pit_profile(f["final_x_m"][:nt], f["eroded"], o.spec.config.dx_m, o.spec.config.target_width_m)
         o.metrics.update(pit_depth_m=pit["pit_depth_m"], pit_width_m=pit["pit_width_m"], deepest_x_m=pit["deepest_x_m"])
         o.metrics["_profile"] = (pit["profile_x_m"], pit["profile_depth_m"])
-    mdot = cfg.abrasive_flow_kg_per_s
+    metrics = {}
+    if outcomes:
+        _jet_pits(cfg, outcomes, page, plt)
+    _jet_rates_and_resolution(cfg, outcomes, by, page, metrics, plt)
+    if grain_runs:
+        _grain_report(cfg, grain_runs, by, page, metrics, plt)
+    if pair_runs:
+        _grain_pair_report(cfg, pair_runs, page, metrics)
+    if target_runs:
+        _grain_target_report(cfg, target_runs, {o.spec.name: o for o in grain_runs}, page, metrics)
+    if jet_layer_runs:
+        _jet_layer_report(cfg, jet_layer_runs, by, page, metrics)
+    page.metrics.update(metrics)
+    page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
+                            for o in outcomes + grain_runs + pair_runs + target_runs + jet_layer_runs}
+
+
+def _jet_pits(cfg: AWJStudyConfig, outcomes, page, plt) -> None:
+    """The jet runs' table, pit profiles and eroded mass against time."""
+    sc = cfg.scene
     page.text(f"2D plane strain, dx = {sc.dx_m * 1e6:g} µm, target {sc.target_width_m * 1e6:g} × "
               f"{sc.target_depth_m * 1e6:g} µm, jet {sc.nozzle_diameter_m * 1e6:g} µm wide and "
               f"{sc.jet_length_m * 1e6:g} µm long at {sc.jet_speed_m_per_s:g} m/s, abrasive discs of "
@@ -343,7 +359,6 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     page.table("Runs", ["run", "angle (°)", "wt %", "realised wt %", "grains", "window (µs)", "eroded (kg/m)",
                         "eroded, cumulative (kg/m)", "ER = eroded / abrasive (kg/kg)", "pit depth (µm)",
                         "pit width (µm)", "deepest point x (µm)", "particles", "wall (s)"], rows, csv_name="awj_runs.csv")
-    metrics = {}
     fig, ax = plt.subplots(1, 2, figsize=(13, 4))
     for o in outcomes:
         if o.spec.name.startswith("res-"):
@@ -359,6 +374,13 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
     page.figure(fig, "pits_eroded", "Pit cross-section profiles at the end of the window; eroded mass against "
                 "simulated time.")
     plt.close(fig)
+
+
+def _jet_rates_and_resolution(cfg: AWJStudyConfig, outcomes, by, page, metrics, plt) -> None:
+    """The jet's erosion rate against angle (Zeng–Kim fit), exposure series and resolution series."""
+    from tbc_analysis.analytic.erosion import fit_zeng_kim_efficiency
+
+    mdot = cfg.abrasive_flow_kg_per_s
     # erosion rate against angle, Zeng-Kim fit
     ang = [a for a in cfg.angles_deg if _n(1.0, a) in by]
     if ang:
@@ -462,17 +484,6 @@ def report(cfg: AWJStudyConfig, outcomes, page) -> None:
         metrics["resolution"] = [dict(dx_m=o.metrics["dx_m"], ER=e, wall_s=x,
                                       eroded_kg_per_m=o.metrics["eroded_mass_kg_per_m"],
                                       pit_depth_m=o.metrics["pit_depth_m"]) for o, e, x in zip(res, er, w)]
-    if grain_runs:
-        _grain_report(cfg, grain_runs, by, page, metrics, plt)
-    if pair_runs:
-        _grain_pair_report(cfg, pair_runs, page, metrics)
-    if target_runs:
-        _grain_target_report(cfg, target_runs, {o.spec.name: o for o in grain_runs}, page, metrics)
-    if jet_layer_runs:
-        _jet_layer_report(cfg, jet_layer_runs, by, page, metrics)
-    page.metrics.update(metrics)
-    page.metrics["runs"] = {o.spec.name: {k: v for k, v in o.metrics.items() if k != "_profile"}
-                            for o in outcomes + grain_runs + pair_runs + target_runs + jet_layer_runs}
 
 
 def _jet_layer_report(cfg: AWJStudyConfig, layer_runs, by, page, metrics) -> None:
@@ -686,7 +697,11 @@ def grains_in_jet(outcomes) -> list[dict]:
 
 
 GRAIN_CONVERGENCE_QUANTITIES = (ConvergenceQuantity("ER_eroded", "ER eroded", 1.0, "kg/kg"),
-                                ConvergenceQuantity("ER_damaged", "ER damaged", 1.0, "kg/kg"))
+                                ConvergenceQuantity("ER_damaged", "ER damaged", 1.0, "kg/kg"),
+                                ConvergenceQuantity("ER_dilated", "ER dilated (crack volume x rho)", 1.0, "kg/kg"),
+                                ConvergenceQuantity("ER_damage_integral", "ER damage integral (sum m D)", 1.0,
+                                                    "kg/kg"),
+                                ConvergenceQuantity("ER_detached", "ER detached", 1.0, "kg/kg"))
 
 
 def _grain_convergence(cfg: AWJStudyConfig, grains, res: dict, page, metrics) -> None:

@@ -71,13 +71,18 @@ class CuttingStudyConfig(Config):
     speeds_m_per_s: tuple[float, ...] = param((2.5, 5.0), unit="m/s", doc="cutting speeds", gt=0.0)
     edge_radii_m: tuple[float, ...] = param((0.0, 10e-6), unit="m", doc="edge radii", ge=0.0)
     rakes_deg: tuple[float, ...] = param((26.6, 11.6), unit="deg", doc="rake angles")
-    # dx 1.25 µm (about 2 h, 1 thread) is left to `make ch5-convergence`, which adds it to this
-    # series and reuses every finished run: with it the full matrix took about 3.5 h on 2 workers
+    # dx 1.25 µm on the main block (about 2 h a depth, 1 thread) is beyond the 2 h budget of a
+    # convergence set: `make ch5-convergence` runs the series alone on the smaller block instead
     resolution_dx_m: tuple[float, ...] = param((5e-6, 2.5e-6), unit="m",
                                                doc="dx of the resolution series (5 m/s, sharp, 26.6°)", gt=0.0)
     resolution_depths_m: tuple[float, ...] = param((20e-6,), unit="m",
                                                    doc="depths of cut of the resolution series (make ch5-convergence: "
                                                        "all three)", gt=0.0)
+    # the block of the resolution series: "main" (the scene's: the matrix run at the main dx is its point
+    # there) or "ref3d" (ref3d_scene's smaller 2D block, 12 columns, 80 µm tall, 60 µm of travel, about a
+    # quarter of the particle-steps: `make ch5-convergence` uses it so that dx 1.25 µm fits its budget)
+    resolution_block: str = param("main", doc="block of the resolution series: 'main' (the scene's) or 'ref3d' "
+                                  "(ref3d_scene's smaller block, in 2D)", choices=("main", "ref3d"))
     gci_goal: float = param(0.05, doc="goal for the GCI of the finest run (fraction)", gt=0.0, lt=1.0)
     mass_scale_check_s: float = param(10.0, doc="rerun the reference case with this mass scale (0: no run)", ge=0.0)
     column_bodies_check: bool = param(True, doc="rerun the reference case with the other column_bodies")
@@ -94,9 +99,20 @@ def _name(d, v, r, a):
     return f"h{d * 1e6:g}-v{v:g}-r{r * 1e6:g}-rake{a:g}"
 
 
-def _res_name(d, dx):
-    """Resolution run at depth d and spacing dx; the 20 µm ones keep their first names (finished runs reused)."""
+def _res_name(d, dx, block="main"):
+    """Resolution run at depth d and spacing dx; the 20 µm ones on the main block keep their first names
+    (finished runs reused)."""
+    if block != "main":
+        return f"res-{block}-h{d * 1e6:g}-dx{dx * 1e6:g}um"
     return f"res-dx{dx * 1e6:g}um" if math.isclose(d, 20e-6) else f"res-h{d * 1e6:g}-dx{dx * 1e6:g}um"
+
+
+def _resolution_base(cfg: CuttingStudyConfig, ref: CuttingConfig) -> CuttingConfig:
+    """The reference cut on the resolution series' block (``cfg.resolution_block``)."""
+    if cfg.resolution_block == "main":
+        return ref
+    b = cfg.ref3d_scene
+    return replace(ref, dim=2, n_columns_x=b.n_columns_x, height_m=b.height_m, cut_length_m=b.cut_length_m)
 
 
 def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
@@ -109,12 +125,15 @@ def design(cfg: CuttingStudyConfig) -> list[RunSpec]:
                                                                    edge_radius_m=r, rake_deg=a)))
     ref = replace(cfg.scene, depth_of_cut_m=20e-6, speed_m_per_s=5.0, edge_radius_m=0.0, rake_deg=26.6)
     matrix = {r.name for r in runs}
+    base = _resolution_base(cfg, ref)
+    area = base.n_columns_x * base.height_m * base.cut_length_m / (ref.n_columns_x * ref.height_m * ref.cut_length_m)
     for d in cfg.resolution_depths_m:
         for dx in cfg.resolution_dx_m:
-            if math.isclose(dx, cfg.scene.dx_m) and _name(d, 5.0, 0.0, 26.6) in matrix:
+            if cfg.resolution_block == "main" and math.isclose(dx, cfg.scene.dx_m) and _name(d, 5.0, 0.0, 26.6) in matrix:
                 continue   # the matrix run is the point at the main resolution
-            runs.append(RunSpec(_res_name(d, dx), replace(ref, depth_of_cut_m=d, dx_m=dx, frames=0),
-                                cost=resolution_cost(cfg.scene.dx_m, dx)))
+            runs.append(RunSpec(_res_name(d, dx, cfg.resolution_block),
+                                replace(base, depth_of_cut_m=d, dx_m=dx, frames=0),
+                                cost=area * resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.mass_scale_check_s > 0 and not math.isclose(cfg.mass_scale_check_s, ref.mass_scale):
         runs.append(RunSpec(f"ms{cfg.mass_scale_check_s:g}", replace(ref, mass_scale=cfg.mass_scale_check_s, frames=0)))
     if cfg.column_bodies_check:
@@ -137,8 +156,10 @@ def _resolution_series(cfg: CuttingStudyConfig, main, extra) -> dict:
     """Per depth of the resolution series: its runs at every dx, the matrix run at the main dx included."""
     series = {}
     for d in cfg.resolution_depths_m:
-        names = {_res_name(d, dx) for dx in cfg.resolution_dx_m}
-        runs = [o for o in extra if o.spec.name in names] + [o for o in main if o.spec.name == _name(d, 5.0, 0.0, 26.6)]
+        names = {_res_name(d, dx, cfg.resolution_block) for dx in cfg.resolution_dx_m}
+        runs = [o for o in extra if o.spec.name in names]
+        if cfg.resolution_block == "main":
+            runs += [o for o in main if o.spec.name == _name(d, 5.0, 0.0, 26.6)]
         if runs:
             series[f"depth {d * 1e6:g} µm"] = runs
     return series
@@ -342,11 +363,18 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                               "Error against the Richardson value (else the finest run, marked) against wall time, "
                               f"one point per dx (µm); large ring: the production dx {cfg.scene.dx_m * 1e6:g} µm.")
             finest = min(o.metrics["dx_m"] for v in series.values() for o in v)
+            if cfg.resolution_block != "main":
+                b = _resolution_base(cfg, cfg.scene)
+                page.text(f"Block of the series: {b.n_columns_x} columns, {b.height_m * 1e6:g} µm tall, "
+                          f"{b.cut_length_m * 1e6:g} µm of travel (ref3d_scene's, in 2D), not the matrix's "
+                          f"{cfg.scene.n_columns_x} columns, {cfg.scene.height_m * 1e6:g} µm and "
+                          f"{cfg.scene.cut_length_m * 1e6:g} µm: the series measures the discretisation error of "
+                          "the cut, which the block's size changes less than it changes the force itself.")
             page.text("Chosen: quick dx = 5 µm (two particles per column diameter, 4–8 across the depth of cut: "
                       "pipeline and trends, ~10 s a run), full dx = 2.5 µm (four per column, 8–16 across the cut); "
                       + (f"dx = {finest * 1e6:g} µm is the accuracy reference." if finest < 2.5e-6 * 0.99 else
-                         "the accuracy reference dx = 1.25 µm (about 2 h a depth) is run by `make ch5-convergence`, "
-                         "which reuses every run of this matrix."))
+                         "the accuracy reference dx = 1.25 µm is run by `make ch5-convergence` (on the smaller "
+                         "block)."))
             metrics["grid_convergence"] = dict(records=recs)
     page.metrics.update(metrics)
     page.metrics["runs"] = {o.spec.name: o.metrics for o in outcomes}

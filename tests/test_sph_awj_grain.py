@@ -57,3 +57,25 @@ def test_eroded_mass_converges_and_orders_with_angle(impacts):
         assert m["rebound_vz_m_per_s"] > 0.0
         assert 0.0 < m["damaged_depth_m"] < 0.8 * 150e-6
 
+
+
+def test_nonlocal_contact_switches_and_threshold_free_measures(tmp_path):
+    """The switches of issue #24 on the grain: a damage radius below the spacing is the local law
+    (the nonlocal average then holds the particle alone), surface contact keeps the energy balance,
+    and the two threshold-free measures (mass-weighted damage, crack volume) obey their bounds."""
+    base = replace(GrainImpactConfig(), dx_m=5e-6, t_window_s=100e-9, frames=0)
+    local = run(base, tmp_path / "local")
+    tiny = run(replace(base, damage_radius_m=0.5 * base.dx_m), tmp_path / "tiny")
+    for k in ("ER_eroded", "ER_damaged", "ER_damage_integral", "ER_dilated", "crater_depth_m"):
+        assert tiny[k] == pytest.approx(local[k], rel=1e-9, abs=1e-15), k
+    nl = run(replace(base, damage_radius_m=10e-6, av_switch="balsara", interbody="contact"), tmp_path / "nl")
+    assert abs(local["energy_balance_rel"]) < 1e-3
+    # the penalty contact integrates less exactly (measured 1.05 % with contact alone at dx 5 um,
+    # 6e-5 without; 1.4 % with all three switches): a bound, not the pair sums' round-off
+    assert abs(nl["energy_balance_rel"]) < 0.03
+    for m in (local, nl):
+        # sum m D lies between the fully damaged mass (D > 0.99 counted as 1) and the whole damaged set
+        assert 0.99 * m["ER_damaged"] <= m["ER_damage_integral"] + 1e-12
+        assert m["ER_dilated"] > 0.0
+    # averaging spreads the damage over R around each yielding particle: more mass damaged
+    assert nl["ER_damage_integral"] > 1.5 * local["ER_damage_integral"]
