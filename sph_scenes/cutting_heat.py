@@ -112,6 +112,25 @@ def tool_spec(cfg: CuttingConfig):
 H_OVER_DX = 1.3      # smoothing length over spacing (Simulation.add_block's default)
 
 
+def stable_window(travel_m: np.ndarray, cfg: CuttingConfig) -> np.ndarray:
+    """The stable stage of a cut: the history rows of the last half of the travel after first
+    contact (the tool starts one dx from the block), the same physical window at every dx."""
+    return np.asarray(travel_m) >= cfg.dx_m + 0.5 * cfg.cut_length_m
+
+
+def fx_stable_se(fx_window: np.ndarray, n_batches: int = 8) -> float | None:
+    """Standard error of the stable-stage mean force [the force's unit] by batch means over the
+    window (:func:`tbc_analysis.post.batch_means_se`): the fractured chip makes the force an
+    intermittent, correlated signal, and this says how far its window mean is from the mean of
+    a longer cut. None with too few rows."""
+    from tbc_analysis.post import batch_means_se
+
+    try:
+        return batch_means_se(fx_window, n_batches)
+    except ValueError:
+        return None
+
+
 def periodic_slab_box(cfg: CuttingConfig) -> dict:
     """Solver options of the 3D slab: periodic across (y), so the slab of ``n_columns_y``
     columns stands for an infinitely wide cut, the 3D counterpart of the plane-strain
@@ -228,9 +247,10 @@ def run(cfg: CuttingConfig, outdir, progress=None) -> dict:
     hist, wall, n_frames = run_recorded(sim, s, t_end, cfg.record_every, cfg.frames,
                                         outdir, record, progress)
     H = {kk: np.array([r[kk] for r in hist]) for kk in hist[0]}
-    stable = H["travel_m"] >= cfg.dx_m + 0.5 * cfg.cut_length_m
+    stable = stable_window(H["travel_m"], cfg)
     fx_stable = float(H["force_x_N"][stable].mean())
     fx_std = float(H["force_x_N"][stable].std())
+    fx_se = fx_stable_se(H["force_x_N"][stable])
     # the history holds F per metre of width (2D: the solver's force per metre of depth)
     fx_per_width = fx_stable
     x1 = np.array(s.x)
@@ -254,7 +274,7 @@ def run(cfg: CuttingConfig, outdir, progress=None) -> dict:
         particle_steps_per_s=s.n * s.steps / max(wall, 1e-9), mass_scale=cfg.mass_scale,
         depth_of_cut_m=cfg.depth_of_cut_m, speed_m_per_s=cfg.speed_m_per_s, rake_deg=cfg.rake_deg,
         edge_radius_m=cfg.edge_radius_m, t_end_s=float(s.time),
-        fx_stable_N_per_m=fx_per_width, fx_stable_std_N_per_m=fx_std,
+        fx_stable_N_per_m=fx_per_width, fx_stable_std_N_per_m=fx_std, fx_stable_se_N_per_m=fx_se,
         fx_max_N_per_m=float(H["force_x_N"].max()),
         fz_stable_N_per_m=float(H["force_z_N"][stable].mean()),
         williams_N_per_m=wil, fx_over_williams=fx_per_width / wil,

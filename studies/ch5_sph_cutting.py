@@ -165,6 +165,36 @@ def _resolution_series(cfg: CuttingStudyConfig, main, extra) -> dict:
     return series
 
 
+def _window_noise(series: dict, page) -> dict:
+    """Per depth and dx: the stable F_x with the standard error of its window mean (batch means,
+    from each run's saved history, so cached runs have it too) and each refinement's change over
+    the combined SE: a |z| below 2 is a change the window's own noise could make."""
+    from sph_scenes.cutting_heat import fx_stable_se, stable_window
+
+    rows, out = [], {}
+    for case, runs in series.items():
+        pts = []
+        for o in sorted(runs, key=lambda o: -o.metrics["dx_m"]):
+            f = np.load(o.folder.path / "fields.npz")
+            w = stable_window(f["h_travel_m"], o.spec.config)
+            pts.append(dict(dx_m=o.metrics["dx_m"], fx_N_per_m=o.metrics["fx_stable_N_per_m"],
+                            se_N_per_m=fx_stable_se(f["h_force_x_N"][w])))
+        for a, b in zip(pts, pts[1:]):
+            ok = a["se_N_per_m"] is not None and b["se_N_per_m"] is not None
+            se = math.hypot(a["se_N_per_m"], b["se_N_per_m"]) if ok else 0.0
+            b["z_vs_coarser"] = (b["fx_N_per_m"] - a["fx_N_per_m"]) / se if se > 0 else None
+        out[case] = pts
+        rows.append([case] + ["; ".join(f"{p['dx_m'] * 1e6:g} µm: {p['fx_N_per_m']:.4g} ± "
+                                        + ("—" if p["se_N_per_m"] is None else f"{p['se_N_per_m']:.2g}") for p in pts)]
+                    + ["; ".join("—" if p.get("z_vs_coarser") is None else f"{p['z_vs_coarser']:+.1f}"
+                                 for p in pts[1:])])
+    page.table("Stable F_x (N/m) ± the standard error of its window mean (8 batch means over the last half of the "
+               "travel), and each refinement's change over the combined SE", ["case", "dx: F_x ± SE",
+                                                                               "z of each refinement"],
+               rows, csv_name="window_noise.csv")
+    return out
+
+
 def execute(run_cfg: CuttingConfig, ctx) -> dict:
     from sph_scenes.cutting_heat import run
 
@@ -359,6 +389,7 @@ def report(cfg: CuttingStudyConfig, outcomes, page) -> None:
                       "window; observed order, Richardson value and Roache's GCI of the finest run from the three "
                       f"finest runs (studies/_speed_accuracy.py). Goal: GCI below {100 * cfg.gci_goal:g} %.")
             convergence_table(page, recs, "Grid convergence per depth of cut", "grid_convergence.csv")
+            metrics["window_noise"] = _window_noise(series, page)
             convergence_chart(page, recs, "speed_accuracy",
                               "Error against the Richardson value (else the finest run, marked) against wall time, "
                               f"one point per dx (µm); large ring: the production dx {cfg.scene.dx_m * 1e6:g} µm.")
