@@ -58,7 +58,39 @@ run 57 min of it. Goal 3 h.
 * Resolution (absorbing): at 90° ER 5.58 / 4.92 / 6.11 at dx 5 / 2.5 / 1.25 µm (+24 % over the
   last halving; the damaged mass 12.5 / 18.2 / 13.4 moves as much), at 30° 0 / 1.37 / 1.92
   (+40 %; damaged 1.4 / 6.4 / 5.7): not converged, so series G's values carry about ±25 % at
-  90° and ±40 % at 30°; the 90°/30° ratio is 3.6 at dx 2.5 µm and 3.2 at 1.25 µm. The earlier series on the fixed 300 × 150 µm target reached dx
+  90° and ±40 % at 30°; the 90°/30° ratio is 3.6 at dx 2.5 µm and 3.2 at 1.25 µm.
+* Grid convergence (issue #24; ``make ch4-convergence``: series G alone at every angle at dx 5 /
+  2.5 / 1.25 µm, 12 runs in 45 min 16 s on 2 workers of 1 thread, two of them cached, the dx 1.25
+  µm runs 1,260-1,306 s each; AVX2-only AMD EPYC, 2026-12-25; ``reports/ch4-convergence/``).
+  Production model (local JH-2 damage, plain AV, the pressure rule at the interface): ER eroded
+  30° 0 / 1.37 / 1.92 (GCI of the finest 24 %), 45° 1.13 / 2.33 / 2.83 (16 %), 60° 2.44 / 4.07 /
+  4.71 (10.8 %), 90° 5.58 / 4.99 / 6.08 (oscillatory); Zeng–Kim C 8.75 / 10.50 / 12.65, the
+  changes growing (divergent). The fully damaged mass oscillates at every angle (90°: 12.5 /
+  18.2 / 13.4); the two threshold-free measures do no better (sum m D equals it to 0.1 %: the
+  local damage is all or nothing; the crack volume converges at 45° and 60°, GCI 1.8 % and 3.2 %,
+  not at 30° and 90°), and the crater is none (the grain rebounds and the damaged surface swells:
+  no top-row particle ends below its start by more than 0.04 µm). The dx 5 µm level (5 particles
+  across the grain) is outside the asymptotic range everywhere (30°: nothing eroded).
+  With the combination that converged ch3's 200 m/s crater (``make ch4-convergence-nonlocal-contact``:
+  nonlocal JH-2 damage over R = 5 µm, Balsara's switch, surface contact; 30° and 90°, 6 runs in 26
+  min 07 s, the 1.25 µm runs 1,378 / 1,392 s, 1.07× the local ones): the damaged mass converges,
+  ER damaged 30° 10.1 / 24.5 / 29.8 (p 1.45, GCI 12.7 %), 90° 19.3 / 53.0 / 55.3 (p 3.8, GCI 0.39 %),
+  sum m D 30° 10.1 / 26.0 / 31.2 (GCI 9.9 %), 90° 19.4 / 55.9 / 57.5 (GCI 0.16 %), its Zeng–Kim C
+  42.7 / 121.4 / 127.1 (GCI 0.43 %); ER eroded (the SPEC rule) converges at 30° (4.09 / 5.42 /
+  5.63, p 2.7, GCI 0.85 %) but not at 90° (5.40 / 6.12 / 14.85). Why the rule fails there: it
+  counts density 2 % down, i.e. the dilation of material already fractured, and fractured JH-2
+  has no tensile strength, so it goes on opening for as long as the unloading pulls on it: at 90°
+  the damaged mass is flat after 300 ns (within 4 % at both fine dx), the eroded count doubles
+  from 180 to 600 ns at dx 1.25 µm (4.8 → 14.9) where at 2.5 µm it grows 1.5× (4.0 → 6.1). The
+  count depends on the window's end and on dx; the damaged mass is the converging measure of
+  what a grain comminutes. The averaging radius is a material length the SPEC does not give
+  (R = 5 µm here, as in ch3, where the crater moves 5–20 % between R = 2.5 and 10 µm): the values
+  converge for that R, they are not calibrated. Nothing of this is in production yet (the
+  combination changes ER damaged 2–4× at dx 2.5 µm); adopting it needs the rest of series G and
+  its checks redone with it and R tied to a measured fracture length. The penalty contact also
+  costs energy accuracy: the balance error is 1.2 / 0.6 / 0.4 % at dx 5 / 2.5 / 1.25 µm (first
+  order) against 5e-5 without it.
+  The earlier series on the fixed 300 × 150 µm target reached dx
   0.625 µm: 6.45 / 12.8 / 8.82 / 8.78 at 5 / 2.5 / 1.25 / 0.625 µm at 90°, 0 / 4.92 / 3.12 / 4.20
   at 30° (with the layer dx 0.625 µm is 630,000 particles, several hours a run here).
 * Boundary check (dx 2.5 µm; ER absorbing / fixed 300 × 150 µm / SPEC 2000 × 500 µm): 90°:
@@ -718,11 +750,16 @@ def _grain_convergence(cfg: AWJStudyConfig, grains, res: dict, page, metrics) ->
     full = sorted(d for d in {k[1] for k in by} if all((a, d) in by for a in ang))
     if len(full) >= 2 and ang:
         zk = np.array([zeng_kim_ratio(cfg, a, g.grain_diameter_m, g.speed_m_per_s) for a in ang]) * mdot
-        C = [fit_zeng_kim_efficiency(np.array([by[(a, d)].metrics["ER_eroded"] for a in ang]) * mdot, zk)
-             for d in full]
         wall = [sum(by[(a, d)].metrics["engine_wall_s"] for a in ang) for d in full]
-        recs.append(convergence_record("all series-G angles", ConvergenceQuantity("zeng_kim_C", "Zeng–Kim C", 1.0, "-"),
-                                       full, C, wall, [f"dx {d * 1e6:g} µm" for d in full], g.dx_m, cfg.gci_goal))
+        # C fitted to each erosion measure (the SPEC rule's ER eroded first: the headline)
+        for q in GRAIN_CONVERGENCE_QUANTITIES:
+            if not q.key.startswith("ER_") or any(by[(a, d)].metrics.get(q.key) is None for a in ang for d in full):
+                continue
+            C = [fit_zeng_kim_efficiency(np.array([by[(a, d)].metrics[q.key] for a in ang]) * mdot, zk) for d in full]
+            key, label = ("zeng_kim_C", "Zeng–Kim C") if q.key == "ER_eroded" else \
+                (f"zeng_kim_C_{q.key}", f"Zeng–Kim C of {q.label}")
+            recs.append(convergence_record("all series-G angles", ConvergenceQuantity(key, label, 1.0, "-"),
+                                           full, C, wall, [f"dx {d * 1e6:g} µm" for d in full], g.dx_m, cfg.gci_goal))
     convergence_table(page, recs, "Series G grid convergence (three finest dx; Zeng–Kim C where every series-G "
                       "angle has a run at each dx: make ch4-convergence)", "grain_convergence.csv")
     convergence_chart(page, recs, "grain_speed_accuracy",
