@@ -45,6 +45,27 @@ core busy with the matrix), 47×. The quick pair (dx 5 µm, s = 100) has no gap 
 (2 × 2 particles per column), so its slab stays uniform across: −3 % stable, +2 % peak, the 3D
 discretisation alone.
 
+Grid convergence (issue #24; ``make ch5-convergence``: the reference cut, 5 m/s, sharp, 26.6°, s =
+1, alone at each depth at dx 5 / 2.5 / 1.25 µm on ref3d_scene's smaller 2D block, 12 columns, 80 µm
+tall, 60 µm of travel, since at 1.25 µm the main block costs about 2 h a depth; measured 2026-12-25
+on the 2-core AVX2-only AMD EPYC, 2 workers of 1 thread, beside the test suite for 24 min of it:
+9 runs in 69 min 20 s; the 1.25 µm runs 2,067-2,166 s of engine time, 6,144 particles, 220,000-231,000 steps).
+Stable F_x (N/m, ± the SE of its window mean by 8 batch means): 20 µm 8.4 ± 1.7 / 479 ± 26 / 724 ±
+24 (p 0.94, GCI of the finest 46 %), 30 µm 13.4 ± 1.9 / 793 ± 46 / 1036 ± 39 (p 1.68, GCI 13 %),
+40 µm 82 ± 17 / 988 ± 40 / 1435 ± 37 (p 1.02, GCI 38 %); every refinement's change is 4-21 SE, so the window's noise is not
+what moves it. Not converged: the stable force grows 31-51 % over the last halving, and the
+asymptotic ratios (1.3-1.5, 1 in the asymptotic range) say the three grids are not in the range
+where Richardson holds. The coarse level is the "fractures to no strength" point of the issue:
+at dx 5 µm (two particles per column) the first contact fractures the chip's whole section and
+fractured JH-2 has no strength at zero pressure, so the stable force is the 1-8 % of the finer
+values that friction and the intermittent contacts leave. The peak F_x moves far less: 20 µm 1857
+/ 1667 / 1812 (oscillating within 11 %), 30 µm 1826 / 1967 / 2139 (+8 %, +9 %), 40 µm 1878 / 2421
+/ 2610 (p 1.52, GCI 4.8 %, the one number within the 5 % goal). The cause is the one ch3 and ch4 met: JH-2's damage has no length, so the fractured zone
+ahead of the tool, and with it how much of the chip still carries load, shrinks with dx; the
+nonlocal damage (``sph/nonlocal.hpp``) that made ch4's damaged mass converge is the candidate, not
+yet tried here (the cutting scene has no switch for it). The next refinement, dx 0.625 µm on
+this block, costs about 8 × 2,100 s = 4.7 h a depth on one thread.
+
 Wall time of the whole full matrix (29 runs, 2 workers, 2-core Intel Xeon VM, 2026-12-18):
 8,277 s (2 h 18 min) against the 3 h goal, 276 min of run time; matrix runs 10.5–13.7 min at
 2.5 m/s and 5.2–6.9 min at 5 m/s, the 3D slab 60 min
