@@ -131,7 +131,7 @@ def build(cfg: GrainImpactConfig):
 
 
 def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
-    from sph_scenes.impact import FIXED_DEPTHS_M, crater, displacement_at_depth, fixed_depth_key
+    from sph_scenes.impact import crater, displacements_at_depths
 
     outdir = Path(outdir)
     sim, info = build(cfg)
@@ -162,13 +162,13 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     H = {k: np.array([r[k] for r in hist]) for k in hist[0]}
     x1 = np.array(s.x)
     D = np.array(s.damage[:nt])
-    er = eroded_mask(x0, x1[:nt], np.array(s.rho[:nt]), dx, cfg.eroded_density_drop)
+    rho1 = np.array(s.rho[:nt])
+    er = eroded_mask(x0, x1[:nt], rho1, dx, cfg.eroded_density_drop)
     m_er, m_det = float(mass[er].sum()), float(mass[detached_mask(x0, x1[:nt], dx)].sum())
     m_dmg = float(mass[D > 0.99].sum())
     # two integrals over the target with no threshold (issue #24: a count of particles past a
     # threshold moves with dx): the mass-weighted damage and the volume the target gained by
     # dilation (cracks opened: sum of m (1/rho - 1/rho0) where rho < rho0)
-    rho1 = np.array(s.rho[:nt])
     m_dmg_int = float(np.sum(mass * D))
     dil = float(np.sum(mass * np.clip(1.0 / rho1 - 1.0 / RHO_ZRO2, 0.0, None)))
     in_layer = np.array(s.damp[:nt]) > 0.0     # target particles of the absorbing layer
@@ -179,12 +179,7 @@ def run(cfg: GrainImpactConfig, outdir, progress=None) -> dict:
     mg = grain_mass_kg_per_m(cfg)
     dz = info["z_surface"] - x0[D > 0.99, -1]
     ke0 = 0.5 * float(np.sum(s.mass[nt:])) * cfg.speed_m_per_s ** 2
-    fixed = {}
-    for d0 in FIXED_DEPTHS_M:
-        if d0 >= 0.5 * dx:
-            dd = displacement_at_depth(x0, x1[:nt], info["z_surface"], dx, cfg.dim, d0)
-            fixed[fixed_depth_key(d0)] = dd["max_m"]
-            fixed[fixed_depth_key(d0, smoothed=True)] = dd["smoothed_m"]
+    fixed = displacements_at_depths(x0, x1[:nt], info["z_surface"], dx, cfg.dim)
     np.savez_compressed(outdir / "fields.npz", final_x_m=x1, initial_x_m=x0, n_target=nt, eroded=er, ever_eroded=ever,
                         final_damage=np.array(s.damage), body=np.array(s.body),
                         profile_x_m=pit["profile_x_m"], profile_depth_m=pit["profile_depth_m"],

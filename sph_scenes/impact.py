@@ -311,13 +311,21 @@ def fixed_depth_metrics(cfg: ImpactConfig, final_x: np.ndarray, depths_m=FIXED_D
     None at a depth above the top row's centre (dx/2), where the dx cannot place it."""
     xb = block_lattice(cfg)
     x0 = block_x0(cfg, xb)
-    x1 = np.asarray(final_x)[: len(x0)]
+    return displacements_at_depths(x0, np.asarray(final_x)[: len(x0)], surface_z(cfg, xb), cfg.dx_m, cfg.dim,
+                                   depths_m)
+
+
+def displacements_at_depths(x0: np.ndarray, x1: np.ndarray, z_surface: float, dx: float, dim: int,
+                            depths_m=FIXED_DEPTHS_M) -> dict:
+    """:func:`displacement_at_depth` at each of ``depths_m`` as metrics named by
+    :func:`fixed_depth_key` (deepest and smoothed), for any block of initial / final positions
+    ``x0`` / ``x1`` [m]; None at a depth above the top row's centre (dx/2)."""
     out = {}
     for d0 in depths_m:
-        if d0 < 0.5 * cfg.dx_m:
+        if d0 < 0.5 * dx:
             out[fixed_depth_key(d0)] = out[fixed_depth_key(d0, True)] = None
             continue
-        r = displacement_at_depth(x0, x1, surface_z(cfg, xb), cfg.dx_m, cfg.dim, d0)
+        r = displacement_at_depth(x0, x1, z_surface, dx, dim, d0)
         out[fixed_depth_key(d0)] = r["max_m"]
         out[fixed_depth_key(d0, True)] = r["smoothed_m"]
     return out
