@@ -15,7 +15,7 @@ EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -n
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch4-convergence-nonlocal-contact ch5 ch5-convergence ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch4-convergence-nonlocal-contact ch5 ch5-convergence ch5-convergence-nonlocal ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -30,9 +30,10 @@ help:
 	@echo "  make ch3-convergence-nonlocal-ensemble – the ensembles with the nonlocal damage instead of the crack band (reports/ch3-nonlocal-ensemble/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4's convergence set alone: series G at every angle at dx 5/2.5/1.25 um (reports/ch4-convergence/)"
-	@echo "  make ch4-convergence-nonlocal-contact – series G at 30/90 deg with nonlocal damage, Balsara and surface contact (reports/ch4-nonlocal-contact/)"
+	@echo "  make ch4-convergence-nonlocal-contact – series G at 30/45/60/90 deg with nonlocal damage, Balsara and surface contact (reports/ch4-nonlocal-contact/)"
 	@echo "  make ch5      – SPH cutting of columnar zirconia with heat (SPEC §6)"
 	@echo "  make ch5-convergence – ch5's convergence set alone: three depths at dx 5/2.5/1.25 um on the smaller block (reports/ch5-convergence/)"
+	@echo "  make ch5-convergence-nonlocal – the same set with a nonlocal JH-2 damage (radius 10 um) and Balsara's switch (reports/ch5-nonlocal/)"
 	@echo "  make calibrate – tune the DEM bond parameters to the SPEC §1 targets"
 	@echo "  make calibrate-size – size study of the calibrated material (K vs beam height, Bažant fit; resumable)"
 	@echo "  make calibrate-lammps – the same calibration on LAMMPS bpm/rotational, YADE beside it (issue #26)"
@@ -189,11 +190,11 @@ ch4-convergence: setup
 	$(STUDY_RUN) ch4 --workers $(WORKERS) $(CH4_SERIES_G_ONLY) \
 	  --set 'grain_resolution_angles_deg=[30.0, 45.0, 60.0, 90.0]' --reports $(ROOT)/reports/ch4-convergence
 
-# the same set at 30 and 90 deg with the nonlocal JH-2 damage (radius 5 um), Balsara's switch and surface
+# the same set (30/45/60/90 deg) with the nonlocal JH-2 damage (radius 5 um), Balsara's switch and surface
 # contact between grain and coating: the combination that converged ch3's 200 m/s crater (issue #24)
 ch4-convergence-nonlocal-contact: setup
-	$(STUDY_RUN) ch4 --workers $(WORKERS) $(CH4_SERIES_G_ONLY) --set 'grain_angles_deg=[30.0, 90.0]' \
-	  --set 'grain_resolution_angles_deg=[30.0, 90.0]' --set grain.damage_radius_m=5e-6 \
+	$(STUDY_RUN) ch4 --workers $(WORKERS) $(CH4_SERIES_G_ONLY) --set 'grain_resolution_angles_deg=[30.0, 45.0, 60.0, 90.0]' \
+	  --set grain.damage_radius_m=5e-6 \
 	  --set 'grain.av_switch="balsara"' --set 'grain.interbody="contact"' \
 	  --reports $(ROOT)/reports/ch4-nonlocal-contact
 
@@ -209,6 +210,15 @@ ch5-convergence: setup
 	  --set column_bodies_check=false --set ref3d=false --set 'resolution_block="ref3d"' \
 	  --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]' --set 'resolution_depths_m=[20e-6, 30e-6, 40e-6]' \
 	  --reports $(ROOT)/reports/ch5-convergence
+
+# the same set with the nonlocal JH-2 damage (radius 10 um, one column diameter, so that dx 5 um
+# resolves it by two spacings) and Balsara's switch of the artificial viscosity (issue #24)
+ch5-convergence-nonlocal: setup
+	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'speeds_m_per_s=[]' --set mass_scale_check_s=0 \
+	  --set column_bodies_check=false --set ref3d=false --set 'resolution_block="ref3d"' \
+	  --set 'resolution_dx_m=[5e-6, 2.5e-6, 1.25e-6]' --set 'resolution_depths_m=[20e-6, 30e-6, 40e-6]' \
+	  --set scene.damage_radius_m=10e-6 --set 'scene.av_switch="balsara"' \
+	  --reports $(ROOT)/reports/ch5-nonlocal
 
 calibrate: setup
 	cd $(ROOT) && $(PY) -m calibration run --workers $(WORKERS)

@@ -13,6 +13,27 @@ units) and writing a ParaView ``.pvd``/VTU series under ``outdir/vtu``.
 """
 
 
+def av_switch_param():
+    """The scenes' ``av_switch`` option (issue #24): ``"balsara"`` scales each pair's artificial
+    viscosity by the mean of |div v| / (|div v| + |curl v| + eps c/h), removing it from shear flow;
+    ``"none"`` is the plain Monaghan form (``sph_ext.Simulation``'s ``av_switch``)."""
+    from tbcrun import param
+
+    return param("none", doc="switch of the artificial viscosity: 'balsara' (Balsara 1995: off in shear and "
+                 "rotation, issue #24) or 'none' (the plain Monaghan form)", choices=("none", "balsara"),
+                 record_default=False)
+
+
+def damage_radius_param(where: str, note: str = ""):
+    """The scenes' ``damage_radius_m`` option (issue #24): the JH-2 damage of ``where`` made nonlocal
+    over that radius [m] (``sph/nonlocal.hpp``); 0 keeps the local law and the earlier run hashes."""
+    from tbcrun import param
+
+    return param(0.0, unit="m", doc=f"nonlocal JH-2 damage of {where}: each particle's damage increment averaged "
+                 f"over this radius (a material length; sph/nonlocal.hpp, issue #24){note}; 0: the local law",
+                 ge=0.0, record_default=False)
+
+
 def run_recorded(sim, solver, t_end_s: float, record_every: int, n_frames: int, outdir,
                  record, progress=None, progress_every: int = 50):
     """Advance ``solver`` to ``t_end_s`` in blocks of ``record_every`` steps.

@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from sph_ext.absorbing import DEFAULT_STRENGTH
-from sph_scenes import run_recorded
+from sph_scenes import av_switch_param, damage_radius_param, run_recorded
 from sph_scenes.awj import RHO_ABR, RHO_ZRO2, add_target, detached_mask, eroded_mask, pit_profile
 from tbcrun import Config, param
 
@@ -79,16 +79,12 @@ class GrainImpactConfig(Config):
                                      record_default=False)
     absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
                                       record_default=False)
-    av_switch: str = param("none", doc="switch of the artificial viscosity ('balsara' or 'none'; as "
-                           "sph_scenes.impact.ImpactConfig.av_switch, issue #24)", choices=("none", "balsara"),
-                           record_default=False)
+    av_switch: str = av_switch_param()
     interbody: str = param("pressure", doc="how the grain and the coating meet: 'pressure' (compressive pressure and "
                            "AV across the interface at the kernel's reach) or 'contact' (a frictionless penalty where "
                            "the particles' surfaces overlap; SolverParams.interbody_contact, issue #24)",
                            choices=("pressure", "contact"), record_default=False)
-    damage_radius_m: float = param(0.0, unit="m", doc="nonlocal JH-2 damage of the target: each particle's damage "
-                                   "increment averaged over this radius (a material length; sph/nonlocal.hpp, issue "
-                                   "#24); 0: the local law", ge=0.0, record_default=False)
+    damage_radius_m: float = damage_radius_param("the target")
 
 
 def grain_mass_kg_per_m(cfg: GrainImpactConfig) -> float:

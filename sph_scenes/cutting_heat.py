@@ -45,8 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sph_scenes import run_recorded
-from tbcrun import Config, param
+from sph_scenes import av_switch_param, damage_radius_param, run_recorded
+from tbcrun import Config, ConfigError, param
 
 RHO_ZRO2 = 5850.0
 CP_ZRO2 = 278.0
@@ -77,12 +77,24 @@ class CuttingConfig(Config):
     record_every: int = param(20, doc="steps between history rows", ge=1)
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
+    av_switch: str = av_switch_param()
+    damage_radius_m: float = damage_radius_param("the coating", "; 2D only, the solver has no nonlocal average across periodic axes")
+
+    def validate(self) -> None:
+        super().validate()
+        if self.damage_radius_m > 0 and self.dim == 3:
+            raise ConfigError(f"CuttingConfig: damage_radius_m = {self.damage_radius_m} m needs dim = 2: the 3D slab "
+                              "is periodic across and the nonlocal damage average does not wrap periodic axes; "
+                              "set damage_radius_m = 0 or dim = 2")
 
 
-def zirconia_scaled(s: float):
+def zirconia_scaled(s: float, damage_radius_m: float = 0.0):
+    """SPEC zirconia with the density scaled by s and c_p by 1/s (see the module docstring);
+    ``damage_radius_m`` > 0: the JH-2 damage averaged over that radius [m] (nonlocal)."""
     from sph_ext import materials as M
 
-    return M.material(M.polynomial_eos(RHO_ZRO2 * s, M.JH2_K1), M.jh2(G_ZRO2, **M.JH2_SPEC),
+    return M.material(M.polynomial_eos(RHO_ZRO2 * s, M.JH2_K1),
+                      M.jh2(G_ZRO2, **M.JH2_SPEC, damage_radius=damage_radius_m),
                       k=K_ZRO2, cp=CP_ZRO2 / s, plastic_heat=1.0)
 
 
@@ -164,8 +176,9 @@ def build(cfg: CuttingConfig):
     opts = {}
     if cfg.dim == 3:
         opts = periodic_slab_box(cfg)
-    sim = sx.Simulation(cfg.dim, heat=cfg.heat, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta, **opts)
-    zr = sim.add_material(zirconia_scaled(cfg.mass_scale))
+    sim = sx.Simulation(cfg.dim, heat=cfg.heat, av_alpha=cfg.av_alpha, av_beta=cfg.av_beta,
+                        av_switch=cfg.av_switch, **opts)
+    zr = sim.add_material(zirconia_scaled(cfg.mass_scale, cfg.damage_radius_m))
     x = np.asarray(layer.positions_m)
     cid = np.asarray(layer.column_id)
     fixed = ((x[:, -1] < 2.0 * cfg.dx_m) | (x[:, 0] < 2.0 * cfg.dx_m)).astype(np.int8)

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from sph_ext.absorbing import DEFAULT_STRENGTH
-from sph_scenes import run_recorded
+from sph_scenes import av_switch_param, damage_radius_param, run_recorded
 from tbcrun import Config, ConfigError, param
 from tbcrun.config import replace
 
@@ -66,10 +66,7 @@ class ImpactConfig(Config):
     record_every: int = param(10, doc="steps between history rows", ge=1)
     av_alpha: float = param(1.0, doc="artificial viscosity alpha", ge=0.0)
     av_beta: float = param(2.0, doc="artificial viscosity beta", ge=0.0)
-    av_switch: str = param("none", doc="switch of the artificial viscosity: 'balsara' scales each pair's "
-                           "viscosity by the mean of |div v| / (|div v| + |curl v| + eps c/h), removing it "
-                           "from shear flow (issue #24; 'none' is the plain Monaghan form)",
-                           choices=("none", "balsara"), record_default=False)
+    av_switch: str = av_switch_param()
     cfl: float = param(0.3, doc="CFL number", gt=0.0, le=1.0)
     lattice_jitter: float = param(0.0, doc="random displacement of the block's particles from their lattice sites, "
                                   "uniform in +-lattice_jitter dx along each axis (seeded by ``seed``; 0: the perfect "
@@ -91,10 +88,7 @@ class ImpactConfig(Config):
                                      record_default=False)
     absorbing_strength: float = param(DEFAULT_STRENGTH, doc="zeta_max L / c of the absorbing layer", gt=0.0,
                                       record_default=False)
-    damage_radius_m: float = param(0.0, unit="m", doc="nonlocal JH-2 damage of the top layer: each particle's "
-                                   "damage increment averaged over this radius (a material length; issue #24; "
-                                   "sph/nonlocal.hpp); 0: the local law. Excludes the crack band "
-                                   "(damage_reference_dx_m), the other regularisation", ge=0.0, record_default=False)
+    damage_radius_m: float = damage_radius_param("the top layer", ". Excludes the crack band (damage_reference_dx_m), the other regularisation")
 
     def validate(self) -> None:
         super().validate()

@@ -72,12 +72,21 @@ run 57 min of it. Goal 3 h.
   no top-row particle ends below its start by more than 0.04 µm). The dx 5 µm level (5 particles
   across the grain) is outside the asymptotic range everywhere (30°: nothing eroded).
   With the combination that converged ch3's 200 m/s crater (``make ch4-convergence-nonlocal-contact``:
-  nonlocal JH-2 damage over R = 5 µm, Balsara's switch, surface contact; 30° and 90°, 6 runs in 26
-  min 07 s, the 1.25 µm runs 1,378 / 1,392 s, 1.07× the local ones): the damaged mass converges,
-  ER damaged 30° 10.1 / 24.5 / 29.8 (p 1.45, GCI 12.7 %), 90° 19.3 / 53.0 / 55.3 (p 3.8, GCI 0.39 %),
-  sum m D 30° 10.1 / 26.0 / 31.2 (GCI 9.9 %), 90° 19.4 / 55.9 / 57.5 (GCI 0.16 %), its Zeng–Kim C
-  42.7 / 121.4 / 127.1 (GCI 0.43 %); ER eroded (the SPEC rule) converges at 30° (4.09 / 5.42 /
-  5.63, p 2.7, GCI 0.85 %) but not at 90° (5.40 / 6.12 / 14.85). Why the rule fails there: it
+  nonlocal JH-2 damage over R = 5 µm, Balsara's switch, surface contact; 30° and 90° first, 6 runs
+  in 26 min 07 s, the 1.25 µm runs 1,378 / 1,392 s, 1.07× the local ones; 45° and 60° added on
+  2026-12-25, 6 runs in 31 min 07 s, the 1.25 µm runs 1,652 / 1,691 s beside a short probe run;
+  same machine, perfect lattice, one run per point): the damaged mass converges, sum m D 30° 10.1 /
+  26.0 / 31.2 (p 1.6, GCI 9.9 %), 45° 9.9 / 37.9 / 47.2 (p 1.6, GCI 12.2 %), 60° 16.9 / 46.2 / 52.1
+  (p 2.3, GCI 3.5 %), 90° 19.4 / 55.9 / 57.5 (p 4.5, GCI 0.16 %); ER damaged (D > 0.99) 30° 10.1 /
+  24.5 / 29.8 (GCI 12.7 %), 45° 9.8 / 36.0 / 45.2 (13.8 %), 60° 16.8 / 44.2 / 49.9 (3.8 %), 90° 19.3
+  / 53.0 / 55.3 (0.39 %). Zeng–Kim C fitted over the four angles: of sum m D 43.4 / 127.6 / 140.7
+  (p 2.7, Richardson 143.2, GCI 2.2 %), of ER damaged 43.3 / 121.2 / 135.1 (GCI 2.8 %), both within
+  the 10 % goal; over 30° and 90° alone it was 42.7 / 121.4 / 127.1 (GCI 0.43 %), so the middle
+  angles, which converge more slowly, set the uncertainty. Each angle's sum m D meets the goal at
+  30° (9.9 %; the count D > 0.99 there: 12.7 %), 60° and 90°, and misses it at 45° (12.2 %); the next refinement, dx 0.625 µm, is about 630,000 particles and 8 × 1,400 s a run.
+  ER eroded (the SPEC rule) converges at 30° (4.09 / 5.42 / 5.63, p 2.7, GCI 0.85 %) but diverges at
+  45° (4.27 / 5.29 / 7.19), 60° (4.53 / 8.10 / 13.68) and 90° (5.40 / 6.12 / 14.85), and its C with
+  it (13.2 / 17.8 / 33.1). Why the rule fails there: it
   counts density 2 % down, i.e. the dilation of material already fractured, and fractured JH-2
   has no tensile strength, so it goes on opening for as long as the unloading pulls on it: at 90°
   the damaged mass is flat after 300 ns (within 4 % at both fine dx), the eroded count doubles

@@ -32,6 +32,26 @@ def test_average_matches_the_brute_force_twin(dim):
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-16)
 
 
+def test_fully_damaged_particles_take_no_average_and_still_drive_the_others():
+    """The solver passes the damage: a particle at D = 1 is no target (D is capped at 1, so its
+    average would change nothing), but its driver still enters its neighbours' averages."""
+    rng = np.random.default_rng(11)
+    n = 400
+    x = rng.uniform(0.0, 1e-5, (n, 2))
+    vol = rng.uniform(0.5, 1.5, n) * 1e-18
+    drive = np.where(rng.uniform(size=n) < 0.2, rng.uniform(0.0, 0.3, n), 0.0)
+    damage = np.where(rng.uniform(size=n) < 0.5, 1.0, rng.uniform(0.0, 0.99, n))
+    R = 2e-6
+    got = _core.nonlocal_average(x, vol, drive, R, damage)
+    want = brute_force(x, vol, drive, R)
+    done = damage >= 1.0
+    assert np.count_nonzero(want[done]) > 20 and np.count_nonzero(want[~done]) > 20
+    np.testing.assert_array_equal(got[done], 0.0)
+    np.testing.assert_allclose(got[~done], want[~done], rtol=1e-12, atol=1e-16)
+    with pytest.raises(ValueError, match="damage needs one entry per particle"):
+        _core.nonlocal_average(x, vol, drive, R, damage[:-1])
+
+
 def square_lattice(nx, dx):
     g = (np.arange(nx) + 0.5) * dx
     return np.array(np.meshgrid(g, g, indexing="ij")).reshape(2, -1).T.copy()

@@ -139,3 +139,29 @@ def test_periodic_slab_refuses_a_period_below_twice_the_cutoff_and_joins_chips_a
     x1 = np.array([[10e-6, 0.2 * dx, 60e-6], [10e-6, W - 0.2 * dx, 60e-6], [40e-6, 15e-6, 60e-6]])
     assert chip_form(x1, 50e-6, dx, period_y_m=W)["chip_fragments"] == 2     # the first two touch across y = 0
     assert chip_form(x1, 50e-6, dx)["chip_fragments"] == 3
+
+
+def test_nonlocal_damage_and_av_switch_reach_the_cut(tmp_path):
+    """The switches of issue #24 on the cut: a damage radius below the spacing is the local law
+    (the nonlocal average then holds the particle alone, so every force is the same to round-off),
+    a radius of two spacings spreads the damage over more of the coating, and the 3D slab, periodic
+    across, refuses the radius with a message that says why."""
+    from sph_scenes.cutting_heat import build
+    from tbcrun import ConfigError
+
+    base = dict(SMALL, mass_scale=100.0, frames=0, heat=False, record_every=10)
+    local = run(CuttingConfig(**base), tmp_path / "local")
+    tiny = run(CuttingConfig(**base, damage_radius_m=0.5 * SMALL["dx_m"]), tmp_path / "tiny")
+    fl, ft = np.load(tmp_path / "local" / "fields.npz"), np.load(tmp_path / "tiny" / "fields.npz")
+    np.testing.assert_allclose(ft["h_force_x_N"], fl["h_force_x_N"], rtol=1e-9, atol=1e-9 * np.abs(fl["h_force_x_N"]).max())
+    nl = run(CuttingConfig(**base, damage_radius_m=2.0 * SMALL["dx_m"], av_switch="balsara"), tmp_path / "nl")
+    dl = fl["final_damage"]
+    dn = np.load(tmp_path / "nl" / "fields.npz")["final_damage"]
+    assert np.count_nonzero(dn > 0.0) > 1.5 * np.count_nonzero(dl > 0.0)
+    assert nl["fx_max_N_per_m"] > 0.0
+    sim, _ = build(CuttingConfig(**base, damage_radius_m=2.0 * SMALL["dx_m"], av_switch="balsara"))
+    d = sim.describe()
+    assert d["params"]["av_switch"] == "balsara"
+    assert d["materials"][0]["strength"]["damage_radius"] == pytest.approx(10e-6)
+    with pytest.raises(ConfigError, match="needs dim = 2"):
+        CuttingConfig(**base, dim=3, n_columns_y=3, damage_radius_m=10e-6)

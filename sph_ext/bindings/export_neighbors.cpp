@@ -35,16 +35,20 @@ py::tuple csr_impl(const darr& x, double cutoff, std::optional<std::vector<doubl
     return py::make_tuple(o, j);
 }
 
-template <int D> darr nonlocal_impl(const darr& x, const darr& vol, const darr& drive, double radius) {
+template <int D> darr nonlocal_impl(const darr& x, const darr& vol, const darr& drive, double radius,
+                                    const std::optional<darr>& damage) {
     const std::size_t n = static_cast<std::size_t>(x.shape(0));
     if (static_cast<std::size_t>(vol.size()) != n || static_cast<std::size_t>(drive.size()) != n)
         throw std::invalid_argument("nonlocal_average: vol and drive need one entry per particle");
+    if (damage && static_cast<std::size_t>(damage->size()) != n)
+        throw std::invalid_argument("nonlocal_average: damage needs one entry per particle");
     if (!(radius > 0.0) || !std::isfinite(radius)) throw std::invalid_argument("nonlocal_average: radius must be finite and > 0");
     std::vector<std::size_t> all(n);
     for (std::size_t i = 0; i < n; ++i) all[i] = i;
     darr out(static_cast<py::ssize_t>(n));
     std::fill(out.mutable_data(), out.mutable_data() + n, 0.0);
-    for (const auto& [i, v] : sph::nonlocal_average<D>(x.data(), vol.data(), drive.data(), all, radius)) out.mutable_data()[i] = v;
+    for (const auto& [i, v] : sph::nonlocal_average<D>(x.data(), vol.data(), drive.data(), all, radius,
+                                                               damage ? damage->data() : nullptr)) out.mutable_data()[i] = v;
     return out;
 }
 }  // namespace
@@ -60,13 +64,15 @@ void export_neighbors(py::module_& m) {
        py::arg("periodic") = py::none(),
        "All j != i with |x_i - x_j| < cutoff as CSR (offsets[n+1], indices), rows sorted; "
        "periodic axes use minimum-image distances.");
-    m.def("nonlocal_average", [](const darr& x, const darr& vol, const darr& drive, double radius) {
+    m.def("nonlocal_average", [](const darr& x, const darr& vol, const darr& drive, double radius,
+                                 std::optional<darr> damage) {
         if (x.ndim() != 2) throw std::invalid_argument("positions must have shape (n, dim)");
         const int dim = static_cast<int>(x.shape(1)); check_dim(dim);
-        return dim == 1 ? nonlocal_impl<1>(x, vol, drive, radius)
-             : dim == 2 ? nonlocal_impl<2>(x, vol, drive, radius) : nonlocal_impl<3>(x, vol, drive, radius);
-    }, py::arg("x"), py::arg("vol"), py::arg("drive"), py::arg("radius"),
+        return dim == 1 ? nonlocal_impl<1>(x, vol, drive, radius, damage)
+             : dim == 2 ? nonlocal_impl<2>(x, vol, drive, radius, damage) : nonlocal_impl<3>(x, vol, drive, radius, damage);
+    }, py::arg("x"), py::arg("vol"), py::arg("drive"), py::arg("radius"), py::arg("damage") = py::none(),
        "The solver's nonlocal damage average (sph/nonlocal.hpp) of the drivers over the radius [m]: "
-       "sum_j w V_j drive_j / sum_j w V_j, w = (1 - r^2/R^2)^2; 0 where no driver > 0 lies within R.");
+       "sum_j w V_j drive_j / sum_j w V_j, w = (1 - r^2/R^2)^2; 0 where no driver > 0 lies within R, and "
+       "(with damage given) where damage >= 1: a fully damaged particle takes no average (the solver caps D at 1).");
 }
 }  // namespace sph_bind

@@ -24,10 +24,14 @@ inline double nonlocal_weight(double r2, double R2) {
 // x: row-major n x D positions, vol: volumes, drive: local increments (>= 0) of all particles;
 // members: the particles of the group that can take part (at least every one within 2R of a source,
 // so that each target, within R of a source, has all its neighbours);
-// returns (i, averaged increment) for each member within R of a member with drive > 0.
+// damage: the particles' damage, or nullptr; where given, a member with damage >= 1 is no target
+// (the damage is capped at 1, so its average would change nothing; its driver still counts for the
+// others): the chip of a cut and the comminuted layer under an impact, most of the zone, are skipped.
+// returns (i, averaged increment) for each member within R of a member with drive > 0 (and damage < 1).
 template <int D>
 std::vector<std::pair<std::size_t, double>> nonlocal_average(const double* x, const double* vol, const double* drive,
-                                                             const std::vector<std::size_t>& members, double R) {
+                                                             const std::vector<std::size_t>& members, double R,
+                                                             const double* damage = nullptr) {
     std::vector<std::pair<std::size_t, double>> out;
     const std::size_t nm = members.size();
     if (nm == 0) return out;
@@ -37,10 +41,11 @@ std::vector<std::pair<std::size_t, double>> nonlocal_average(const double* x, co
     CellList<D> cl;
     cl.build(xm.data(), nm, R, Box<D>{});
     std::vector<char> target(nm, 0);
+    auto takes = [&](std::size_t k) { return damage == nullptr || damage[members[k]] < 1.0; };
     for (std::size_t k = 0; k < nm; ++k) {
         if (!(drive[members[k]] > 0.0)) continue;
-        target[k] = 1;
-        cl.for_each_neighbor(k, [&](std::size_t j, const Vec<D>&, double) { target[j] = 1; });
+        if (takes(k)) target[k] = 1;
+        cl.for_each_neighbor(k, [&](std::size_t j, const Vec<D>&, double) { if (takes(j)) target[j] = 1; });
     }
     std::vector<std::size_t> tk;
     for (std::size_t k = 0; k < nm; ++k) if (target[k]) tk.push_back(k);

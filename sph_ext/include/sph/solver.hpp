@@ -1043,7 +1043,8 @@ template <int D> class Solver {
                 if (in) members.push_back(i);
             }
             for (std::size_t i : members) vol_nl_[i] = s.mass[i] / s.rho[i];
-            for (const auto& [i, dD] : nonlocal_average<D>(s.x.data(), vol_nl_.data(), drive_.data(), members, R)) {
+            for (const auto& [i, dD] : nonlocal_average<D>(s.x.data(), vol_nl_.data(), drive_.data(), members, R,
+                                                                   s.damage.data())) {
                 s.damage[i] = std::min(1.0, s.damage[i] + dD);   // damage never heals
                 s.p[i] = std::max(s.p[i], tensile_limit(mt.strength, s.damage[i], mt.p_min));
             }
