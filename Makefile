@@ -11,11 +11,11 @@ PY          := $(VENV)/bin/python
 STAMPS      := $(ROOT)/.setup
 APT_PKGS    := yade liggghts openmpi-bin python3-venv python3-dev g++ git
 YADE_PYDIR  := /usr/lib/x86_64-linux-gnu/yade-double/py
-EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' 2>/dev/null)
+EXT_SOURCES := $(shell find $(ROOT)/sph_ext -name '*.cpp' -o -name '*.hpp' -o -name '*.inc' -o -name 'CMakeLists.txt' 2>/dev/null)
 STUDY_RUN   := cd $(ROOT) && $(PY) -m tbcrun run
 WORKERS     ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 
-.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch4 ch4-convergence ch4-convergence-nonlocal-contact ch5 ch5-convergence ch5-convergence-nonlocal ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
+.PHONY: setup demo test test-slow ch3 ch3-convergence ch3-convergence-balsara ch3-convergence-crackband ch3-convergence-ensemble ch3-convergence-nonlocal ch3-convergence-nonlocal-ensemble ch3-convergence-nonlocal-contact ch3-reduction ch3-reduction-nonlocal-contact ch4 ch4-convergence ch4-convergence-nonlocal-contact ch5 ch5-convergence ch5-convergence-nonlocal ch6 ch6-fidelity ch7 ch7-fidelity ch8 crosscheck analytic calibrate calibrate-size calibrate-lammps studies-list clean-build help
 .DEFAULT_GOAL := help
 
 help:
@@ -27,6 +27,8 @@ help:
 	@echo "  make ch3-convergence-ensemble – the crackband set's 100 and 200 m/s as ensembles of 4 jittered lattices per point (reports/ch3-ensemble/)"
 	@echo "  make ch3-convergence-nonlocal – the fast impacts' convergence set and the matrix with Balsara's switch and a nonlocal JH-2 damage (radius 5 um), plus the radius check (reports/ch3-nonlocal/)"
 	@echo "  make ch3-convergence-nonlocal-contact – the normal impacts at every V_z with the nonlocal damage and surface contact between the bodies (reports/ch3-nonlocal-contact/)"
+	@echo "  make ch3-reduction – ch3's 2D/3D pair alone at dx 5 and 2.5 um (reports/ch3-reduction/)"
+	@echo "  make ch3-reduction-nonlocal-contact – the same pair with nonlocal damage, Balsara and surface contact (reports/ch3-reduction-nonlocal-contact/)"
 	@echo "  make ch3-convergence-nonlocal-ensemble – the ensembles with the nonlocal damage instead of the crack band (reports/ch3-nonlocal-ensemble/)"
 	@echo "  make ch4      – SPH abrasive water jet (SPEC §5)"
 	@echo "  make ch4-convergence – ch4's convergence set alone: series G at every angle at dx 5/2.5/1.25 um (reports/ch4-convergence/)"
@@ -170,6 +172,16 @@ ch3-convergence-nonlocal-contact: setup
 	  --set 'resolution_vz_m_per_s=[100.0, 200.0, 259.8, 300.0]' --set 'speeds_m_per_s=[100.0, 200.0, 300.0]' \
 	  --set 'angles_deg=[0.0]' --set 'vx_series_m_per_s=[0.0]' $(CH3_NO_CHECKS) $(CH3_NONLOCAL) \
 	  --set 'scene.interbody="contact"' --reports $(ROOT)/reports/ch3-nonlocal-contact
+
+# the 2D/3D pair of ch3 alone at dx 5 and 2.5 um (issue #24 item 4: the ratio under refinement),
+# with the production model and with the converging combination of ch3-convergence-nonlocal-contact
+CH3_PAIR_ONLY := --set hertz=false --set 'av_check_alphas=[]' --set 'boundary_check_layers_m=[]' \
+  --set 'speeds_m_per_s=[]' --set 'vx_series_m_per_s=[]' --set 'resolution_dx_m=[]' --set 'ref3d_extra_dx_m=[2.5e-6]'
+ch3-reduction: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_PAIR_ONLY) --reports $(ROOT)/reports/ch3-reduction
+ch3-reduction-nonlocal-contact: setup
+	$(STUDY_RUN) ch3 --workers $(WORKERS) $(CH3_PAIR_ONLY) $(CH3_NONLOCAL) --set 'scene.interbody="contact"' \
+	  --reports $(ROOT)/reports/ch3-reduction-nonlocal-contact
 
 # the ensembles of ch3-convergence-ensemble with the nonlocal damage instead of the crack band;
 # report under reports/ch3-nonlocal-ensemble/

@@ -275,8 +275,8 @@ from pathlib import Path
 import numpy as np
 
 from sph_scenes.impact import FIXED_DEPTHS_M, ImpactConfig, fixed_depth_key, fixed_depth_metrics
-from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_records, convergence_table,
-                                     ensemble_means, ensemble_table,
+from studies._speed_accuracy import (ConvergenceQuantity, convergence_chart, convergence_record, convergence_records,
+                                     convergence_table, ensemble_means, ensemble_table,
                                      layer_cost, resolution_cost)
 from tbcrun import Config, RunSpec, Study, param
 from tbcrun.config import replace
@@ -321,6 +321,9 @@ class ImpactStudyConfig(Config):
     ref3d_depth_m: float = param(75e-6, unit="m", doc="block depth of the 2D/3D pair", gt=0.0)
     ref3d_dx_m: float = param(5e-6, unit="m", doc="dx of the 2D/3D pair", gt=0.0)
     ref3d_speed_m_per_s: float = param(200.0, unit="m/s", doc="speed of the 2D/3D pair", gt=0.0)
+    ref3d_extra_dx_m: tuple[float, ...] = param((), unit="m", doc="further dx of the 2D/3D pair: the pair at each, "
+                                                "so that the 2D/3D ratio is shown stable under refinement (issue "
+                                                "#24 item 4)", gt=0.0)
     hertz: bool = param(True, doc="run the 3D elastic low-speed impact against Hertz")
     hertz_speed_m_per_s: float = param(20.0, unit="m/s", doc="speed of the elastic Hertz check", gt=0.0)
     hertz_dx_m: float = param(5e-6, unit="m", doc="dx of the Hertz check", gt=0.0)
@@ -372,12 +375,14 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
             runs.append(RunSpec(_res_name(vz, dx), replace(cfg.scene, dx_m=dx, vx_m_per_s=0.0, vz_m_per_s=vz, frames=0),
                                 cost=resolution_cost(cfg.scene.dx_m, dx)))
     if cfg.ref3d:
-        for d in (2, 3):
-            runs.append(RunSpec(f"ref{d}d-v{cfg.ref3d_speed_m_per_s:g}",
-                                replace(cfg.scene, dim=d, dx_m=cfg.ref3d_dx_m, width_m=cfg.ref3d_width_m,
-                                        depth_m=cfg.ref3d_depth_m, vx_m_per_s=0.0,
-                                        vz_m_per_s=cfg.ref3d_speed_m_per_s, frames=3),
-                                cost=5.0 if d == 3 else 1.0))
+        for k, dx in enumerate((cfg.ref3d_dx_m,) + tuple(cfg.ref3d_extra_dx_m)):
+            tag = "" if k == 0 else f"-dx{dx * 1e6:g}um"   # the first pair keeps its name (finished runs reused)
+            for d in (2, 3):
+                runs.append(RunSpec(f"ref{d}d-v{cfg.ref3d_speed_m_per_s:g}{tag}",
+                                    replace(cfg.scene, dim=d, dx_m=dx, width_m=cfg.ref3d_width_m,
+                                            depth_m=cfg.ref3d_depth_m, vx_m_per_s=0.0,
+                                            vz_m_per_s=cfg.ref3d_speed_m_per_s, frames=3 if k == 0 else 0),
+                                    cost=(5.0 if d == 3 else 1.0) * (cfg.ref3d_dx_m / dx) ** (d + 1)))
     if cfg.hertz:
         runs.append(RunSpec(f"hertz3d-v{cfg.hertz_speed_m_per_s:g}",
                             replace(cfg.scene, dim=3, dx_m=cfg.hertz_dx_m, width_m=cfg.ref3d_width_m,
@@ -450,11 +455,51 @@ def fit_line(x, y):
     return float(a), float(b), float(1.0 - np.sum(res**2) / ss) if ss > 0 else 1.0
 
 
+def _ratio(a, b):
+    return a / b if a is not None and b not in (None, 0.0) else None
+
+
+def _reduction_report(ref, page) -> dict:
+    """The 2D/3D pair at each of its dx (``ref``: dx -> {2: outcome, 3: outcome}, coarse first):
+    the plane-strain reduction's ratios, and whether they hold under refinement."""
+    rows, by_dx = [], []
+    for dx, pair in ref.items():
+        m2, m3 = pair[2].metrics, pair[3].metrics
+        by_dx.append(dict(dx_m=dx, crater_depth_2d_m=m2["crater_depth_m"], crater_depth_3d_m=m3["crater_depth_m"],
+                          depth_ratio_3d_over_2d=_ratio(m3["crater_depth_m"], m2["crater_depth_m"]),
+                          peak_penetration_2d_m=m2["peak_penetration_m"], peak_penetration_3d_m=m3["peak_penetration_m"],
+                          penetration_ratio_3d_over_2d=_ratio(m3["peak_penetration_m"], m2["peak_penetration_m"]),
+                          wall_2d_s=m2["engine_wall_s"], wall_3d_s=m3["engine_wall_s"]))
+        for d in (2, 3):
+            m = pair[d].metrics
+            rows.append([f"{d}D", dx * 1e6, m["n_particles"], m["crater_depth_m"] * 1e6, m["peak_penetration_m"] * 1e6,
+                         m["rebound_vz_m_per_s"], m["internal_coating_final_J"] / m["kinetic_energy_0_J"],
+                         by_dx[-1]["depth_ratio_3d_over_2d"] if d == 3 else None, m["engine_wall_s"]])
+    page.heading("Reduction: plane strain against 3D")
+    page.table("Same block and speed (normal incidence) at each dx; 2D models a cylinder, 3D the sphere",
+               ["model", "dx (µm)", "particles", "crater depth (µm)", "peak penetration (µm)", "rebound V_z (m/s)",
+                "coating internal / KE0 (-)", "depth 3D / 2D", "wall (s)"], rows, csv_name="reduction_2d_3d.csv")
+    out = {"reduction_2d_vs_3d": by_dx[0]}
+    if len(by_dx) > 1:
+        out["reduction_2d_vs_3d_by_dx"] = by_dx
+        r = [b["depth_ratio_3d_over_2d"] for b in by_dx]
+        if None not in r:
+            dxs = " / ".join(f"{b['dx_m'] * 1e6:g}" for b in by_dx)
+            page.text(f"3D / 2D crater depth at dx {dxs} µm: "
+                      f"{' / '.join(f'{x:.3f}' for x in r)}; the last refinement moves it by "
+                      f"{100 * (r[-1] / r[-2] - 1):+.1f} %.")
+    return out
+
+
 def _groups(outcomes):
     layer = [o for o in outcomes if "-layer" in o.spec.name]
     main = [o for o in outcomes if o.spec.name.startswith(("v", "vz")) and "-layer" not in o.spec.name]
     res = [o for o in outcomes if o.spec.name.startswith(("res-", "win"))]
-    ref = {o.spec.config.dim: o for o in outcomes if o.spec.name.startswith("ref")}
+    ref = {}   # dx -> {dim: outcome}: the 2D/3D pair at each of its dx
+    for o in outcomes:
+        if o.spec.name.startswith("ref"):
+            ref.setdefault(o.spec.config.dx_m, {})[o.spec.config.dim] = o
+    ref = {dx: pair for dx, pair in sorted(ref.items(), reverse=True) if len(pair) == 2}
     hz = [o for o in outcomes if o.spec.name.startswith("hertz")]
     return main, res, ref, hz, layer
 
@@ -567,20 +612,8 @@ def report(cfg: ImpactStudyConfig, outcomes, page) -> None:
         plt.close(fig)
     if res:
         metrics["grid_convergence"] = _convergence_report(cfg, main, res, page)
-    if len(ref) == 2:
-        m2, m3 = ref[2].metrics, ref[3].metrics
-        metrics["reduction_2d_vs_3d"] = dict(crater_depth_2d_m=m2["crater_depth_m"], crater_depth_3d_m=m3["crater_depth_m"],
-                                             peak_penetration_2d_m=m2["peak_penetration_m"],
-                                             peak_penetration_3d_m=m3["peak_penetration_m"],
-                                             wall_2d_s=m2["engine_wall_s"], wall_3d_s=m3["engine_wall_s"])
-        page.heading("Reduction: plane strain against 3D")
-        page.table("Same block, dx and speed (normal incidence); 2D models a cylinder, 3D the sphere",
-                   ["model", "particles", "crater depth (µm)", "peak penetration (µm)", "rebound V_z (m/s)",
-                    "coating internal / KE0 (-)", "wall (s)"],
-                   [[f"{d}D", ref[d].metrics["n_particles"], ref[d].metrics["crater_depth_m"] * 1e6,
-                     ref[d].metrics["peak_penetration_m"] * 1e6, ref[d].metrics["rebound_vz_m_per_s"],
-                     ref[d].metrics["internal_coating_final_J"] / ref[d].metrics["kinetic_energy_0_J"],
-                     ref[d].metrics["engine_wall_s"]] for d in (2, 3)], csv_name="reduction_2d_3d.csv")
+    if ref:
+        metrics.update(_reduction_report(ref, page))
     if hz:
         o = hz[0]
         ref_h = hertz_reference(o.spec.config)
@@ -709,7 +742,52 @@ def _convergence_report(cfg: ImpactStudyConfig, main, res, page) -> dict:
                         for r in depth if r not in ok)
         page.text(f"The depth-against-V_z fit is not redone on extrapolated depths: no Richardson value at {bad}; "
                   "the fit above stays on the production runs.")
+    fit = _depth_fit_convergence(cfg, series, page)
+    if fit:
+        out["depth_vs_vz_fit_by_dx"] = fit
     return out
+
+
+FIT_QUANTITIES = (ConvergenceQuantity("depth_vs_vz_slope_s", "slope of crater depth against V_z", 1e9, "nm/(m/s)"),
+                  ConvergenceQuantity("depth_vs_vz_intercept_m", "intercept of that line", 1e6, "µm"),
+                  ConvergenceQuantity("depth_vs_vz_r2", "R² of that line", 1.0, "-"))
+
+
+def _depth_fit_convergence(cfg: ImpactStudyConfig, series, page) -> dict | None:
+    """The depth-against-V_z line fitted at each dx of the resolution series (normal incidence, every
+    V_z present at that dx), and the grid convergence of its slope and intercept over dx: the fit's
+    own numbers converge where the depths at single speeds need not (issue #24 item 4). None with
+    fewer than two speeds or three dx."""
+    by_dx: dict[float, list] = {}
+    for case, runs in series.items():
+        if "window" in case:
+            continue
+        for o in runs:
+            by_dx.setdefault(round(float(o.metrics["dx_m"]), 15), []).append(o)
+    n_vz = max((len(v) for v in by_dx.values()), default=0)
+    levels = {dx: runs for dx, runs in by_dx.items() if len(runs) == n_vz and n_vz >= 2}
+    if len(levels) < 3:
+        return None
+    rows, fits = [], []
+    for dx in sorted(levels, reverse=True):
+        runs = levels[dx]
+        vz = [o.spec.config.vz_m_per_s for o in runs]
+        a, b, r2 = fit_line(vz, [o.metrics["crater_depth_m"] for o in runs])
+        wall = sum(float(o.metrics.get("engine_wall_s", 0.0)) for o in runs)
+        fits.append(dict(dx_m=dx, intercept_m=a, slope_s=b, r2=r2, n=len(runs), wall_s=wall))
+        rows.append([dx * 1e6, len(runs), a * 1e6, b * 1e9, r2, wall])
+    page.table(f"Crater depth against V_z fitted at each dx (normal incidence, {n_vz} speeds): a line per "
+               "resolution", ["dx (µm)", "speeds", "intercept (µm)", "slope (nm/(m/s))", "R²", "wall of its runs (s)"],
+               rows, csv_name="depth_fit_by_dx.csv")
+    dx = [f["dx_m"] for f in fits]
+    wall = [f["wall_s"] for f in fits]
+    names = [f"fit at dx {d * 1e6:g} µm" for d in dx]
+    recs = [convergence_record("depth against V_z", q, dx, [f[k] for f in fits], wall, names, cfg.scene.dx_m,
+                               cfg.gci_goal)
+            for q, k in zip(FIT_QUANTITIES, ("slope_s", "intercept_m", "r2"))]
+    convergence_table(page, recs, "Grid convergence of the fitted line (the line over the speeds at each dx)",
+                      csv_name="depth_fit_convergence.csv")
+    return dict(levels=fits, records=recs)
 
 
 _AV_KEYS = (("crater_depth_m", "crater depth", 1e6, "µm"),

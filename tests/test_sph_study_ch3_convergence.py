@@ -15,6 +15,7 @@ from sph_scenes.impact import (FIXED_DEPTHS_M, ImpactConfig, block_lattice, bloc
                                fixed_depth_key, fixed_depth_metrics, smoothed_depth, surface_z)
 from studies.ch3_impact import STUDY
 from tbcrun import run_study
+from tbcrun.config import replace
 
 
 def test_smoothed_depth_of_a_parabola():
@@ -229,3 +230,65 @@ def test_damage_radius_check_runs_every_radius_at_its_dx_without_the_crack_band(
     assert {(s.config.damage_radius_m, s.config.vz_m_per_s, s.config.dx_m, s.config.damage_reference_dx_m)
             for s in dr} == {(r, v, 1.25e-6, 0.0) for r in (2.5e-6, 10e-6) for v in (100.0, 200.0)}
     assert not [s for s in STUDY.design(STUDY.config()) if s.name.startswith("dr")]   # none by default
+
+
+def test_depth_fit_over_vz_converges_to_the_line_of_a_known_field(tmp_path):
+    """The line fitted to the depths at each dx, and its grid convergence: with depth(V_z, dx) =
+    a + b V_z + c V_z dx^2 the slope at dx is b + c dx^2 exactly, so the three finest give the
+    observed order 2 and the Richardson slope b, the intercept stays a (no order: equal values),
+    and R^2 is 1 at every dx. The window series is not one of the speeds."""
+    from types import SimpleNamespace
+
+    from studies.ch3_impact import ImpactStudyConfig, _depth_fit_convergence
+    from tbcrun.report import ReportPage
+
+    a, b, c = 0.4e-6, 50e-9, 2e6   # m, s, 1/(m s)
+    series = {}
+    for vz in (100.0, 200.0, 259.8, 300.0):
+        series[f"V_z {vz:g} m/s"] = [SimpleNamespace(spec=SimpleNamespace(name=f"res-v{vz:g}-dx{dx * 1e6:g}um",
+                                                                          config=SimpleNamespace(vz_m_per_s=vz)),
+                                                     metrics=dict(dx_m=dx, crater_depth_m=a + b * vz + c * vz * dx**2,
+                                                                  engine_wall_s=1.0 / dx))
+                                     for dx in (5e-6, 2.5e-6, 1.25e-6, 0.625e-6)]
+    series["V_z 200 m/s, window 300 ns"] = [SimpleNamespace(spec=SimpleNamespace(name="win", config=SimpleNamespace(vz_m_per_s=200.0)),
+                                                            metrics=dict(dx_m=2.5e-6, crater_depth_m=1.0, engine_wall_s=1.0))]
+    page = ReportPage(tmp_path, "fit", "fit")
+    out = _depth_fit_convergence(ImpactStudyConfig(), series, page)
+    lv = out["levels"]
+    assert [f["dx_m"] for f in lv] == [5e-6, 2.5e-6, 1.25e-6, 0.625e-6] and all(f["n"] == 4 for f in lv)
+    for f in lv:
+        assert f["slope_s"] == pytest.approx(b + c * f["dx_m"] ** 2, rel=1e-9)
+        assert f["intercept_m"] == pytest.approx(a, rel=1e-6)
+        assert f["r2"] == pytest.approx(1.0, abs=1e-12)
+    slope = next(r for r in out["records"] if r["quantity"] == "depth_vs_vz_slope_s")
+    assert slope["three_grid"]["kind"] == "monotonic"
+    assert slope["three_grid"]["p"] == pytest.approx(2.0, abs=1e-6)
+    assert slope["f_reference"] == pytest.approx(b, rel=1e-6)
+    # one speed only: no line to fit
+    assert _depth_fit_convergence(ImpactStudyConfig(), {"V_z 200 m/s": series["V_z 200 m/s"]}, page) is None
+
+
+def test_the_2d_3d_pair_at_further_dx_keeps_the_first_pair_and_reports_each_ratio(tmp_path):
+    from types import SimpleNamespace
+
+    from studies.ch3_impact import ImpactStudyConfig, _groups, _reduction_report, design
+    from tbcrun.report import ReportPage
+
+    cfg = ImpactStudyConfig(speeds_m_per_s=(), vx_series_m_per_s=(), resolution_dx_m=(), hertz=False,
+                            av_check_alphas=(), boundary_check_layers_m=(), ref3d_extra_dx_m=(2.5e-6,))
+    runs = {r.name: r.config for r in design(cfg)}
+    assert set(runs) == {"ref2d-v200", "ref3d-v200", "ref2d-v200-dx2.5um", "ref3d-v200-dx2.5um"}
+    assert runs["ref3d-v200"] == design(replace(cfg, ref3d_extra_dx_m=()))[1].config   # the first pair as before
+    assert runs["ref3d-v200-dx2.5um"].dx_m == 2.5e-6 and runs["ref3d-v200-dx2.5um"].dim == 3
+    depth = {("ref2d-v200", 2): 5e-6, ("ref3d-v200", 3): 4e-6, ("ref2d-v200-dx2.5um", 2): 8e-6,
+             ("ref3d-v200-dx2.5um", 3): 6e-6}
+    outs = [SimpleNamespace(spec=SimpleNamespace(name=n, config=c), ok=True,
+                            metrics=dict(crater_depth_m=depth[(n, c.dim)], peak_penetration_m=1e-6 * c.dim, n_particles=10,
+                                         rebound_vz_m_per_s=1.0, internal_coating_final_J=1.0, kinetic_energy_0_J=2.0,
+                                         engine_wall_s=1.0))
+            for n, c in runs.items()]
+    _, _, ref, _, _ = _groups(outs)
+    assert list(ref) == [5e-6, 2.5e-6]
+    m = _reduction_report(ref, ReportPage(tmp_path, "r", "r"))
+    assert m["reduction_2d_vs_3d"]["depth_ratio_3d_over_2d"] == pytest.approx(0.8)
+    assert [b["depth_ratio_3d_over_2d"] for b in m["reduction_2d_vs_3d_by_dx"]] == pytest.approx([0.8, 0.75])
