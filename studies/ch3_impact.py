@@ -261,6 +261,27 @@ contact lets the sphere open) and the fast impacts (259.8 m/s GCI 10 %, 300 m/s 
 local damage with the pressure rule gave 0.15 % and 0.09 %).  The production is unchanged until the matrix, the fits and the 2D/3D
 pair are redone with all three and the area and the fast impacts are understood.
 
+The depth-against-V_z line, fitted at each dx over the four speeds of that set (the page's "Crater
+depth against V_z fitted at each dx"; the grid convergence of the line's own numbers, where the
+depths at single speeds need not converge): slope 38.7 / 50.0 / 52.1 / 54.9 nm/(m/s) at dx 5 / 2.5 /
+1.25 / 0.625 µm, intercept -0.54 / -0.62 / -0.74 / -1.07 µm, R² 0.996 / 0.997 / 0.994 / 0.998.  The
+slope's last two changes (+2.1, +2.8 nm/(m/s)) do not shrink, so the three finest give no order
+(divergent); the least-squares fit over all four gives p 1.6, a limit of 54.9 nm/(m/s) and U of the
+finest 3.7 nm/(m/s) (6.8 %), outside the 5 % goal, for the same reason as the fast impacts' depths.
+
+2D against 3D under refinement (issue #24 item 4; ``make ch3-reduction`` and ``make
+ch3-reduction-nonlocal-contact``: the pair's block, 200 × 75 µm, 200 m/s, at dx 5 and 2.5 µm;
+2026-12-25, the same AVX2-only EPYC, 1 worker beside other runs; the 3D run at dx 2.5 µm is 199,208
+particles, 719 s and 862 s of engine time).  Crater depth 2D / 3D and their ratio at dx 5 and 2.5 µm:
+production model 5.38 / 6.27 µm (3D/2D 1.165) and 6.22 / 8.50 µm (1.366, +17 %); with nonlocal
+damage R = 5 µm, Balsara and surface contact 8.16 / 11.50 µm (1.410) and 10.28 / 12.43 µm (1.209,
+-14 %).  The ratio is not stable under refinement in either model, so no 3D depth follows from a
+converged 2D one by a fixed factor yet; the 3D sphere's crater is 17-41 % deeper than the plane-strain
+cylinder's at these dx.  With the combination the dx 5 µm level is the local law (R is one spacing),
+and the sphere still moves down at 31-42 m/s at the end of the 120 ns window (the production model's:
+-8 to +21 m/s), so the pair needs dx 1.25 µm in 3D (about 1.6 million particles, 16 × 860 s = 3.8
+h on one thread) and a longer window before a ratio can be called converged.
+
 Before the ensembles: the next refinement, dx 0.3125 µm, costs 8 times a 0.625 µm run: about 65-80 min per V_z on one
 thread, 4-5 h for the four, beyond the 2 h budget.  The production dx stays 2.5 µm (the matrix
 within minutes); no dx within the budget meets the goal, and the depth-against-V_z fit is not
