@@ -224,7 +224,8 @@ ch5-convergence: setup
 	  --reports $(ROOT)/reports/ch5-convergence
 
 # the same set with the nonlocal JH-2 damage (radius 10 um, one column diameter, so that dx 5 um
-# resolves it by two spacings) and Balsara's switch of the artificial viscosity (issue #24)
+# resolves it by two spacings) and Balsara's switch of the artificial viscosity (issue #24); measured: the averaged
+# damage runs through the whole block (studies/ch5_sph_cutting.py), a negative result kept to be rerun
 ch5-convergence-nonlocal: setup
 	$(STUDY_RUN) ch5 --workers $(WORKERS) --set 'speeds_m_per_s=[]' --set mass_scale_check_s=0 \
 	  --set column_bodies_check=false --set ref3d=false --set 'resolution_block="ref3d"' \

@@ -62,9 +62,27 @@ values that friction and the intermittent contacts leave. The peak F_x moves far
 / 1667 / 1812 (oscillating within 11 %), 30 µm 1826 / 1967 / 2139 (+8 %, +9 %), 40 µm 1878 / 2421
 / 2610 (p 1.52, GCI 4.8 %, the one number within the 5 % goal). The cause is the one ch3 and ch4 met: JH-2's damage has no length, so the fractured zone
 ahead of the tool, and with it how much of the chip still carries load, shrinks with dx; the
-nonlocal damage (``sph/nonlocal.hpp``) that made ch4's damaged mass converge is the candidate, not
-yet tried here (the cutting scene has no switch for it). The next refinement, dx 0.625 µm on
-this block, costs about 8 × 2,100 s = 4.7 h a depth on one thread.
+nonlocal damage (``sph/nonlocal.hpp``) that made ch4's damaged mass converge was the candidate.
+The next refinement, dx 0.625 µm on this block, costs about 8 × 2,100 s = 4.7 h a depth on one thread.
+
+Tried (``make ch5-convergence-nonlocal``: the same set with ``scene.damage_radius_m = 10e-6``, one
+column diameter, so that dx 5 µm resolves it by two spacings, and ``scene.av_switch = "balsara"``;
+2026-12-25, the same machine, 2 workers of 1 thread, beside the test suite for 30 of its minutes;
+run at 20 and 40 µm): it fails, and instructively.  At dx 1.25 µm every particle of the block ends
+fully damaged (6,144 of 6,144, against 1,458-1,639 with the local law) and the stable F_x falls to
+3.5 ± 0.2 N/m at 20 µm and 7.7 ± 1.1 N/m at 40 µm (local: 724 and 1,435); the peak F_x to 1,059 and
+1,073 N/m (local: 1,812 and 2,610).  The averaging gives each particle within R of a yielding one a
+share of its damage increment, also where the material itself never yields; the weakened material
+then yields in its turn and passes damage on, so under the cut's low confinement the damage runs
+through the whole block (under ch3's and ch4's impacts the same form damaged 79-98 % of the layer
+at R 2.5-10 µm, so it over-spreads there too, but the impact is over first).  An averaged JH-2
+increment is therefore no cure for the cutting force; what would be: a nonlocal driver with a
+threshold (damage only where the averaged plastic strain exceeds the local fracture strain), or a
+radius well below the chip thickness, which needs dx 0.625 µm or finer to resolve.  The runs cost
+5,774-5,850 s of engine time at dx 1.25 µm, 2.7-2.8 × the local ones (the average over ~200
+neighbours of the particles near a yielding one, and the cell list of the members, each step;
+since this session a fully damaged particle is no target of the average, which keeps the bits; its
+saving was not measured on these runs).
 
 Wall time of the whole full matrix (29 runs, 2 workers, 2-core Intel Xeon VM, 2026-12-18):
 8,277 s (2 h 18 min) against the 3 h goal, 276 min of run time; matrix runs 10.5–13.7 min at
