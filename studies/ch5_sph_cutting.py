@@ -71,7 +71,11 @@ column diameter, so that dx 5 µm resolves it by two spacings, and ``scene.av_sw
 run at 20 and 40 µm): it fails, and instructively.  At dx 1.25 µm every particle of the block ends
 fully damaged (6,144 of 6,144, against 1,458-1,639 with the local law) and the stable F_x falls to
 3.5 ± 0.2 N/m at 20 µm and 7.7 ± 1.1 N/m at 40 µm (local: 724 and 1,435); the peak F_x to 1,059 and
-1,073 N/m (local: 1,812 and 2,610).  The averaging gives each particle within R of a yielding one a
+1,073 N/m (local: 1,812 and 2,610).  The coarser levels end the same way (dx 5 µm: 362-367 of 384
+particles fully damaged, dx 2.5 µm: 1,535-1,536 of 1,536), so the stable force converges, to the
+wrong answer: the friction of a fully fractured block, 16.9 / 9.3 / 7.7 N/m at 40 µm (p 2.3, GCI 6.9
+%) and 5.3 / 4.2 / 3.5 N/m at 20 µm (GCI 31 %); the peak F_x oscillates or diverges (report
+``reports/ch5-nonlocal/``).  The averaging gives each particle within R of a yielding one a
 share of its damage increment, also where the material itself never yields; the weakened material
 then yields in its turn and passes damage on, so under the cut's low confinement the damage runs
 through the whole block (under ch3's and ch4's impacts the same form damaged 79-98 % of the layer
