@@ -403,7 +403,7 @@ def design(cfg: ImpactStudyConfig) -> list[RunSpec]:
                                     replace(cfg.scene, dim=d, dx_m=dx, width_m=cfg.ref3d_width_m,
                                             depth_m=cfg.ref3d_depth_m, vx_m_per_s=0.0,
                                             vz_m_per_s=cfg.ref3d_speed_m_per_s, frames=3 if k == 0 else 0),
-                                    cost=(5.0 if d == 3 else 1.0) * (cfg.ref3d_dx_m / dx) ** (d + 1)))
+                                    cost=(5.0 if d == 3 else 1.0) * resolution_cost(cfg.ref3d_dx_m, dx, d)))
     if cfg.hertz:
         runs.append(RunSpec(f"hertz3d-v{cfg.hertz_speed_m_per_s:g}",
                             replace(cfg.scene, dim=3, dx_m=cfg.hertz_dx_m, width_m=cfg.ref3d_width_m,
